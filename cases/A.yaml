@@ -1,15 +1,28 @@
-# Case A (thesis §5.2): normal gravity, pressure gradient 100 dyn/cm^3, 1 P, particles 1.01 g/cm^3.
+# Case A (thesis 5.2): normal gravity, pressure gradient 100 dyn/cm^3, 1 P, particles 1.01 g/cm^3.
 # Units: CGS throughout (cm, g, s, dyn, P); every dimensional key names its unit.
+# Thesis quotations in the notes are cited between double quotes.
 name: A
 description: Normal gravity case (thesis section 5.2, Figs 5.1-5.3)
 notes:
-  - "Box y, z sizes and boundaries: the thesis gives only the channel height 1.8 cm ('h = Height of the
-    channel'); its Reynolds number is that of plane Poiseuille flow between the x walls, so we take
-    walls at x = 0 and 1.8 cm and periodic y (period 0.8 cm) and z (period 3.6 cm)."
-  - "Initial lattice: 'particles ... covering the full domain in the y-direction and 50% in the
-    x-direction' (§5.1): a 3 x 3 x 8 periodic array (x, y, z), centre spacing 0.28, 0.8/3, 0.28 cm,
-    the top sphere's surface at x = 0.80 cm, below half the height (0.9 cm), over 2.44 cm of the 3.6 cm period."
-  - "Run length: Fig. 5.1 shows t = 0.541 and 0.811 s; we run to 0.9 s."
+  - >-
+    Domain: the thesis gives only the channel height, "h = Height of the channel", and its Reynolds
+    number is that of plane Poiseuille flow between two walls ("calculated using the following formula
+    for two-dimensional flows"); we take walls at x = 0 and 1.8 cm and periodic y (period 0.8 cm) and z
+    (period 3.6 cm). The side walls of a rectangular pipe are studied separately in case A-duct.
+  - >-
+    Lattice: particles "covering the full domain in the y-direction and 50% in the x-direction",
+    "placing the particles in three dimensional periodic arrays, close enough to form slugs": a 3 x 3 x
+    8 array (x, y, z) of 72 spheres, centre spacing 0.28, 0.8/3, 0.28 cm (surface gaps 0.08, 0.067, 0.08
+    cm, all above the force range 0.0375 cm), bottom gap to the wall 0.04 cm, top surface at x = 0.80 cm
+    below half the height (0.9 cm), over 2.16 cm of the 3.6 cm period (solid fraction of the lattice
+    cell 0.20).
+  - >-
+    Repulsion: "ρ is equal to one and half times the velocity mesh size, $\varepsilon_w = 10^{-5}$ and
+    $\varepsilon_p = 2\varepsilon_w$" (eqs 12-13); units not stated, taken as CGS (dlm.collision
+    defaults eps_w = 1e-5, eps_p = 2e-5 cm^3/dyn, range 1.5 h = 0.0375 cm at h = R/4).
+  - >-
+    Run length: Fig. 5.1 shows "$t = 0.541$ sec." and "$t = 0.811$ sec."; we run to 0.9 s and take the
+    snapshots at 0, 0.541 and 0.811 s.
 domain:
   size_cm: [1.8, 0.8, 3.6]
   boundaries: [wall, periodic, periodic]
