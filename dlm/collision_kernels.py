@@ -1,0 +1,145 @@
+"""Numba kernel of the thesis's short-range repulsion (thesis §4.2, eqs 12-13).
+
+One kernel only (compile time counts): it builds a linked cell list, sums the particle-particle
+forces of eq. 12 once per pair (Newton's third law, so the total is exactly antisymmetric), adds the
+particle-wall forces of eq. 13 and returns the smallest surface gap among the pairs it visited.
+Orchestration (cell counts, the all-pairs fallback, self images) lives in ``dlm/collisions.py``.
+
+Conventions: positions are unwrapped; along a periodic axis a the period is box[a] and the
+separation of a pair is taken over its images; along a wall axis the walls are the planes 0 and
+box[a].  CGS units: X, R, box, rng in cm, inv_eps in dyn/cm^3, F in dyn.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def repulsion_kernel(X, R, box, periodic, ncell, rng, inv_eps_p, inv_eps_w, F):
+    """Fill F (N, 3) with eqs 12 + 13; return the smallest pair surface gap seen (inf if none).
+
+    ncell[a] cells of size box[a]/ncell[a] >= cutoff = 2 max(R) + rng along axis a.  Along a
+    periodic axis with ncell >= 3 the minimum image is the only image within the cutoff
+    (box >= 3 cutoff); with fewer cells every cell is a neighbour and every image within the
+    cutoff is summed.  ncell = (1, 1, 1) is the exact all-pairs search.
+    """
+    n = X.shape[0]
+    F[:, :] = 0.0
+    best_gap = np.inf
+    if n == 0:
+        return best_gap
+    rmax = 0.0
+    for i in range(n):
+        rmax = max(rmax, R[i])
+    cutoff = 2.0 * rmax + rng
+
+    # --- cell of every particle, linked list head/next
+    cell = np.empty((n, 3), np.int64)
+    size = np.empty(3)
+    for a in range(3):
+        size[a] = box[a] / ncell[a]
+    for i in range(n):
+        for a in range(3):
+            x = X[i, a]
+            if periodic[a]:
+                x = x - box[a] * math.floor(x / box[a])
+            c = int(x / size[a])
+            cell[i, a] = min(max(c, 0), ncell[a] - 1)
+    ntot = ncell[0] * ncell[1] * ncell[2]
+    head = -np.ones(ntot, np.int64)
+    nxt = np.empty(n, np.int64)
+    for i in range(n):
+        c = (cell[i, 0] * ncell[1] + cell[i, 1]) * ncell[2] + cell[i, 2]
+        nxt[i] = head[c]
+        head[c] = i
+
+    # image counts along periodic axes with few cells: |dx0 + m L| < cutoff needs |m| <= mmax
+    mmax = np.zeros(3, np.int64)
+    for a in range(3):
+        if periodic[a] and ncell[a] < 3:
+            mmax[a] = int(cutoff / box[a]) + 1
+
+    nb = np.empty((3, 3), np.int64)     # neighbour cells per axis (unique), at most 3 when ncell >= 3
+    nnb = np.empty(3, np.int64)
+    for i in range(n):
+        # neighbour cell lists along each axis, without duplicates
+        for a in range(3):
+            c = cell[i, a]
+            m = ncell[a]
+            k = 0
+            if periodic[a] and m >= 3:
+                nb[a, 0] = (c - 1) % m
+                nb[a, 1] = c
+                nb[a, 2] = (c + 1) % m
+                k = 3
+            elif periodic[a]:                 # 1 or 2 cells: all of them
+                for q in range(m):
+                    nb[a, k] = q
+                    k += 1
+            else:
+                for q in range(max(c - 1, 0), min(c + 1, m - 1) + 1):
+                    nb[a, k] = q
+                    k += 1
+            nnb[a] = k
+        for p0 in range(nnb[0]):
+            for p1 in range(nnb[1]):
+                for p2 in range(nnb[2]):
+                    c = (nb[0, p0] * ncell[1] + nb[1, p1]) * ncell[2] + nb[2, p2]
+                    j = head[c]
+                    while j >= 0:
+                        if j > i:
+                            best_gap = _pair(i, j, X, R, box, periodic, mmax, rng, inv_eps_p,
+                                             F, best_gap)
+                        j = nxt[j]
+
+    # --- walls (eq. 13): image particle mirrored across the wall plane, d = 2 x distance to wall
+    for i in range(n):
+        reach = 2.0 * R[i] + rng
+        for a in range(3):
+            if periodic[a]:
+                continue
+            lo = 2.0 * X[i, a]                    # X_i - X_image for the wall at 0
+            if abs(lo) < reach:
+                F[i, a] += inv_eps_w * lo * (reach - abs(lo)) ** 2
+            hi = 2.0 * (X[i, a] - box[a])         # X_i - X_image for the wall at box[a]
+            if abs(hi) < reach:
+                F[i, a] += inv_eps_w * hi * (reach - abs(hi)) ** 2
+    return best_gap
+
+
+@njit(cache=True)
+def _pair(i, j, X, R, box, periodic, mmax, rng, inv_eps_p, F, best_gap):
+    """Eq. 12 for the pair (i, j) over all its images within range; returns the updated min gap."""
+    b0 = _separation(X[i, 0] - X[j, 0], box[0], periodic[0])
+    b1 = _separation(X[i, 1] - X[j, 1], box[1], periodic[1])
+    b2 = _separation(X[i, 2] - X[j, 2], box[2], periodic[2])
+    reach = R[i] + R[j] + rng
+    for m0 in range(-mmax[0], mmax[0] + 1):
+        dx = b0 + m0 * box[0]
+        for m1 in range(-mmax[1], mmax[1] + 1):
+            dy = b1 + m1 * box[1]
+            for m2 in range(-mmax[2], mmax[2] + 1):
+                dz = b2 + m2 * box[2]
+                dist = math.sqrt(dx * dx + dy * dy + dz * dz)
+                best_gap = min(best_gap, dist - R[i] - R[j])
+                if dist < reach:
+                    # eq. 12: (X_i - X_j) is deliberately NOT normalised, as in the thesis
+                    s = inv_eps_p * (reach - dist) ** 2
+                    F[i, 0] += s * dx
+                    F[i, 1] += s * dy
+                    F[i, 2] += s * dz
+                    F[j, 0] -= s * dx
+                    F[j, 1] -= s * dy
+                    F[j, 2] -= s * dz
+    return best_gap
+
+
+@njit(cache=True)
+def _separation(d, length, periodic):
+    """Minimum-image separation along a periodic axis; unchanged along a wall axis."""
+    if periodic:
+        return d - length * math.floor(d / length + 0.5)
+    return d
