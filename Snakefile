@@ -1,0 +1,46 @@
+# slugflow pipeline: simulate -> analyse -> figures per case, then summary, thesis claims, index.
+#   snakemake --cores 2                          full profile, every case (results/)
+#   snakemake --cores 2 --config profile=smoke   smoke profile (results/smoke/)
+#   snakemake --cores 2 results/dlm/C/slug.csv   one case, one step (full profile)
+# Configuration: config/config.yaml (schema config/schema.yaml).
+import sys
+from pathlib import Path
+
+from snakemake.utils import min_version, validate
+
+min_version("9.0")
+
+sys.path.insert(0, workflow.basedir)   # the analysis package and slugflow live beside this file
+
+
+configfile: "config/config.yaml"
+
+
+validate(config, "config/schema.yaml")
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/simulate.smk"
+include: "workflow/rules/analyse.smk"
+
+
+if "cfddem" in SIMULATORS:
+    # rules of the CFD-DEM reference (owned by its engineer): they produce
+    # {RES}/cfddem/{case}/slug.csv, particles.parquet, run.json like dlm_run
+    if not Path(workflow.basedir, "workflow/rules/cfddem.smk").exists():
+        raise ValueError("config: key 'simulators' contains cfddem but workflow/rules/cfddem.smk is missing")
+
+    include: "workflow/rules/cfddem.smk"
+
+
+wildcard_constraints:
+    sim="|".join(SIMULATORS),
+    case="|".join(re.escape(c) for c in CASES),
+
+
+rule all:
+    default_target: True
+    input:
+        f"{RES}/index.html",
+        f"{RES}/summary.csv",
+        f"{RES}/claims.csv",

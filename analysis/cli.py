@@ -1,0 +1,93 @@
+"""Commands the Snakemake rules call:  python -m analysis.cli <command> ...
+
+  metrics RUN_DIR OUT.json                      slug metrics of one run
+  figures RUN_DIR OUTDIR                        the four thesis-style PNGs of one run
+  summary --profile P --csv C --md M M1.json..  summary table (with both Reynolds numbers)
+  claims  --profile P --csv C --md M M1.json..  thesis claims table
+  walls   PLANE_RUN DUCT_RUN --png --csv --md   side-wall effect (A against A-duct)
+  index   --out index.html [--summary C] [--claims C] [--walls C] PNG..
+Errors: one line on stderr, exit status 1, no output written.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from slugflow.runio import atomic_write_text
+
+
+def _metrics(a):
+    from .metrics import run_metrics
+    from .runs import load_run
+    m = run_metrics(load_run(a.run_dir))
+    atomic_write_text(a.out, json.dumps(m, indent=1) + "\n")
+
+
+def _figures(a):
+    from .figures import all_figures
+    from .runs import load_run
+    for p in all_figures(load_run(a.run_dir), a.outdir):
+        print(p)
+
+
+def _summary(a):
+    from .tables import load_metrics, write_summary
+    write_summary(load_metrics(a.metrics), a.csv, a.md, a.profile, a.cases_dir)
+
+
+def _claims(a):
+    from .tables import load_metrics, write_claims
+    write_claims(load_metrics(a.metrics), a.csv, a.md, a.profile)
+
+
+def _walls(a):
+    from .figures import fig_walls
+    from .metrics import run_metrics
+    from .runs import load_run
+    from .tables import write_walls
+    plane, duct = load_run(a.plane), load_run(a.duct)
+    fig_walls(plane, duct, a.png)
+    write_walls(run_metrics(plane), run_metrics(duct), a.csv, a.md)
+
+
+def _index(a):
+    from .index import write_index
+    write_index(a.out, a.figures, a.summary, a.claims, a.walls, a.title)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="python -m analysis.cli")
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    p = sub.add_parser("metrics"); p.add_argument("run_dir"); p.add_argument("out"); p.set_defaults(f=_metrics)
+    p = sub.add_parser("figures"); p.add_argument("run_dir"); p.add_argument("outdir"); p.set_defaults(f=_figures)
+    for name, f in (("summary", _summary), ("claims", _claims)):
+        p = sub.add_parser(name)
+        p.add_argument("--profile", required=True)
+        p.add_argument("--csv", required=True)
+        p.add_argument("--md", required=True)
+        p.add_argument("--cases-dir", default="cases")
+        p.add_argument("metrics", nargs="+")
+        p.set_defaults(f=f)
+    p = sub.add_parser("walls")
+    p.add_argument("plane"); p.add_argument("duct")
+    p.add_argument("--png", required=True); p.add_argument("--csv", required=True); p.add_argument("--md", required=True)
+    p.set_defaults(f=_walls)
+    p = sub.add_parser("index")
+    p.add_argument("--out", required=True)
+    p.add_argument("--summary"); p.add_argument("--claims"); p.add_argument("--walls")
+    p.add_argument("--title", default="slugflow results")
+    p.add_argument("figures", nargs="*")
+    p.set_defaults(f=_index)
+    a = ap.parse_args(argv)
+    try:
+        a.f(a)
+    except (OSError, ValueError, KeyError) as exc:
+        print(f"error: {type(exc).__name__}: {exc}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,53 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+description: slugflow pipeline configuration (config/config.yaml)
+type: object
+additionalProperties: false
+required: [profile, cases, simulators, profiles]
+properties:
+  profile:
+    type: string
+    description: name of an entry of `profiles`
+  cases:
+    type: array
+    minItems: 1
+    uniqueItems: true
+    items: {type: string, pattern: "^[A-Za-z0-9_-]+$"}
+  simulators:
+    type: array
+    minItems: 1
+    uniqueItems: true
+    items: {type: string, enum: [dlm, cfddem]}
+  threads_per_run:
+    type: integer
+    minimum: 1
+    default: 2
+  dlm_command:
+    type: string
+    default: ""
+  walls_comparison:
+    type: object
+    additionalProperties: false
+    required: [plane, duct]
+    properties:
+      plane: {type: string}
+      duct: {type: string}
+  profiles:
+    type: object
+    minProperties: 1
+    additionalProperties:
+      type: object
+      additionalProperties: false
+      required: [results, set]
+      properties:
+        description: {type: string}
+        results:
+          type: string
+          description: results folder of this profile, relative to the repository root
+          pattern: "^results(/[A-Za-z0-9_-]+)*$"
+        rescale_events:
+          type: boolean
+          default: false
+        set:
+          type: object
+          description: case-file keys (dotted, as for `dlm run --set`) and their values
+          propertyNames: {pattern: "^[a-z_]+(\\.[a-z_]+)+$"}
