@@ -1,0 +1,109 @@
+// particleCoupling.H -- the Euler-Lagrange exchange operators of cfddemFoam.
+//
+// Each sphere is represented by M quadrature points filling it (cell centres of a k x k x k
+// lattice over its bounding cube that lie inside the sphere), each carrying the volume V_p / M'
+// where M' is the number of those points inside the fluid domain (points beyond a wall are
+// dropped and the rest renormalised, so every sphere contributes exactly V_p).  The same weights
+// w = 1/M' are used
+//   * to distribute the particle volume over the cells it overlaps (raw void fraction),
+//   * to distribute the drag coefficient and particle momentum (Ksl, Us),
+//   * to interpolate fluid velocity, void fraction and pressure gradient to the particle,
+// so the transfer operators are adjoint and the momentum exchange is conservative to round-off.
+//
+// The mesh must be a uniform Cartesian block (what casegen writes): a point's cell is then
+// found in O(1) from a global (i, j, k) -> local cell table, on every rank of a decomposed case.
+#ifndef cfddem_particleCoupling_H
+#define cfddem_particleCoupling_H
+
+#include "fvCFD.H"
+#include <vector>
+
+namespace cfddem
+{
+
+class CartesianLookup
+{
+public:
+    CartesianLookup(const fvMesh& mesh, const vector& lo, const vector& hi,
+                    const Vector<label>& n, const Vector<bool>& periodic)
+    :
+        lo_(lo), hi_(hi), n_(n), periodic_(periodic), table_(n.x()*n.y()*n.z(), -1)
+    {
+        for (direction k = 0; k < 3; ++k) h_[k] = (hi[k] - lo[k])/n[k];
+        const vectorField& C = mesh.C().primitiveField();
+        forAll(C, celli)
+        {
+            Vector<label> ijk;
+            for (direction k = 0; k < 3; ++k)
+            {
+                const scalar s = (C[celli][k] - lo[k])/h_[k] - 0.5;
+                ijk[k] = label(std::floor(s + 0.5));
+                if (mag(s - ijk[k]) > 1e-6 || ijk[k] < 0 || ijk[k] >= n[k])
+                {
+                    FatalErrorInFunction << "cell " << celli << " centre " << C[celli]
+                        << " is not on the uniform lattice " << lo << " .. " << hi << " / " << n
+                        << nl << "cfddemFoam needs the Cartesian block mesh written by casegen"
+                        << exit(FatalError);
+                }
+            }
+            table_[ijk.x() + n.x()*(ijk.y() + n.y()*ijk.z())] = celli;
+        }
+        const scalar hVol = h_[0]*h_[1]*h_[2];
+        forAll(mesh.V(), celli)
+        {
+            if (mag(mesh.V()[celli] - hVol) > 1e-6*hVol)
+            {
+                FatalErrorInFunction << "cell " << celli << " volume " << mesh.V()[celli]
+                    << " differs from the lattice cell volume " << hVol << exit(FatalError);
+            }
+        }
+    }
+
+    // local cell holding point p (periodic axes wrapped), -1 if outside or on another rank
+    label cell(const vector& p) const
+    {
+        label g[3];
+        for (direction k = 0; k < 3; ++k)
+        {
+            scalar s = (p[k] - lo_[k])/h_[k];
+            if (periodic_[k])
+            {
+                s -= n_[k]*std::floor(s/n_[k]);
+            }
+            else if (s < 0 || s >= n_[k])
+            {
+                return -1;
+            }
+            g[k] = std::min(label(s), n_[k] - 1);
+        }
+        return table_[g[0] + n_.x()*(g[1] + n_.y()*g[2])];
+    }
+
+    scalar cellVolume() const { return h_[0]*h_[1]*h_[2]; }
+    scalar minSpacing() const { return min(h_[0], min(h_[1], h_[2])); }
+
+private:
+    vector lo_, hi_, h_;
+    Vector<label> n_;
+    Vector<bool> periodic_;
+    std::vector<label> table_;
+};
+
+
+// unit-sphere quadrature points: centres of a k^3 lattice on [-1, 1]^3 inside the unit ball
+inline std::vector<vector> sphereQuadrature(label k)
+{
+    std::vector<vector> pts;
+    for (label i = 0; i < k; ++i)
+        for (label j = 0; j < k; ++j)
+            for (label l = 0; l < k; ++l)
+            {
+                vector q(-1 + (2*i + 1.0)/k, -1 + (2*j + 1.0)/k, -1 + (2*l + 1.0)/k);
+                if (magSqr(q) <= 1.0) pts.push_back(q);
+            }
+    return pts;
+}
+
+} // namespace cfddem
+
+#endif
