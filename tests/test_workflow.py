@@ -1,0 +1,144 @@
+"""The Snakemake pipeline: lint, dry runs, a failed simulation leaving nothing behind, and the whole
+smoke workflow (synthetic stand-in simulator, then the real dlm) run in a temporary copy of the repo."""
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+
+from slugflow.runio import PARTICLE_COLUMNS, SLUG_COLUMNS
+
+ROOT = Path(__file__).resolve().parents[1]
+CONFIG = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+CASES = CONFIG["cases"]
+FIGURES = ["fig5_1_snapshots", "fig5_2a_com", "fig5_2b_velocity", "fig5_3_x"]
+SNAKEMAKE = [sys.executable, "-m", "snakemake"]
+
+
+def snakemake(*args, cwd=ROOT, timeout=3000):
+    return subprocess.run(SNAKEMAKE + list(args), cwd=cwd, capture_output=True, text=True, timeout=timeout)
+
+
+def repo_copy(dest: Path) -> Path:
+    """The files a fresh clone would have (tracked + untracked not ignored), without results."""
+    files = subprocess.run(["git", "ls-files", "--cached", "--others", "--exclude-standard", "-z"], cwd=ROOT,
+                           capture_output=True, text=True, check=True).stdout.split("\0")
+    for f in filter(None, files):
+        src = ROOT / f
+        if src.is_file() and not f.startswith(("docs/results/", "results/")):
+            (dest / f).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(src, dest / f)
+    return dest
+
+
+@pytest.mark.workflow
+def test_lint_clean():
+    r = snakemake("--lint")
+    assert r.returncode == 0, r.stdout + r.stderr
+
+
+@pytest.mark.workflow
+@pytest.mark.parametrize("profile, prefix", [("full", "results"), ("smoke", "results/smoke")])
+def test_dry_run_plans_every_step(profile, prefix):
+    r = snakemake("-n", "--cores", "2", "--config", f"profile={profile}", "--forceall")
+    assert r.returncode == 0, r.stderr
+    out = r.stdout + r.stderr
+    n = len(CASES)
+    for rule, count in (("dlm_run", n), ("metrics", n), ("figures", n), ("summary", 1), ("claims", 1),
+                        ("walls", 1), ("index", 1)):
+        assert any(line.split()[:2] == [rule, str(count)] for line in out.splitlines()), (rule, out[-2000:])
+    assert f"{prefix}/dlm/C/slug.csv" in out and f"{prefix}/index.html" in out
+
+
+@pytest.mark.workflow
+def test_bad_profile_is_refused():
+    r = snakemake("-n", "--config", "profile=nope")
+    assert r.returncode != 0 and "'profile' = 'nope'" in r.stdout + r.stderr
+
+
+@pytest.mark.workflow
+def test_failed_simulation_leaves_no_output(tmp_path):
+    repo = repo_copy(tmp_path / "repo")
+    # a simulator that writes its outputs, then fails
+    fake = tmp_path / "failing_sim.py"
+    fake.write_text("import sys, pathlib\n"
+                    "out = pathlib.Path(sys.argv[sys.argv.index('--out') + 1]); out.mkdir(parents=True)\n"
+                    "for f in ('slug.csv', 'particles.parquet', 'run.json'): (out / f).write_text('x')\n"
+                    "sys.exit(3)\n")
+    r = snakemake("--cores", "1", "--config", "profile=smoke", f"dlm_command={sys.executable} {fake}",
+                  "results/smoke/dlm/A/slug.csv", cwd=repo, timeout=600)
+    assert r.returncode != 0
+    for f in ("slug.csv", "particles.parquet", "run.json"):
+        assert not (repo / "results/smoke/dlm/A" / f).exists()
+
+
+def check_smoke_outputs(repo: Path, simulator_label: str):
+    res = repo / "results" / "smoke"
+    for case in CASES:
+        d = res / "dlm" / case
+        slug = pd.read_csv(d / "slug.csv")
+        assert list(slug.columns) == SLUG_COLUMNS
+        t = slug["t_s"].to_numpy()
+        assert t[0] == pytest.approx(0.0, abs=1e-12) and t[-1] == pytest.approx(0.03, abs=1e-9)
+        assert np.all(np.diff(t) > 0) and np.isfinite(slug.to_numpy()).all()
+        parts = pd.read_parquet(d / "particles.parquet")
+        assert list(parts.columns) == PARTICLE_COLUMNS
+        assert parts.groupby("t_s").size().eq(72).all()
+        info = json.loads((d / "run.json").read_text())
+        assert info["case"]["name"] == case and info["case"]["dlm"]["h_cm"] == 0.05
+        assert {"git_revision", "versions", "wall_time_s", "steps", "ms_per_step"} <= set(info)
+        # slugs start at rest and move with the flow (-z) under the pressure gradient
+        assert abs(slug["vel_z_cm_s"].iloc[0]) < 1e-9 and slug["vel_z_cm_s"].iloc[-1] < 0
+        m = json.loads((d / "metrics.json").read_text())
+        assert m["case"] == case and m["slug_speed_steady_cm_s"] > 0
+        for name in FIGURES:
+            png = d / "figures" / f"{name}.png"
+            assert png.read_bytes()[:4] == b"\x89PNG" and png.stat().st_size > 10_000
+    for case in ("C", "D"):
+        info = json.loads((res / "dlm" / case / "run.json").read_text())
+        assert [e["time_s"] for e in info["case"]["events"]] == pytest.approx([0.402 * 0.03 / 0.8])
+    summary = pd.read_csv(res / "summary.csv")
+    assert sorted(summary["case"]) == sorted(CASES)
+    assert set(summary["simulator"]) == {simulator_label}
+    claims = pd.read_csv(res / "claims.csv")
+    assert len(claims) >= 13 and set(claims["holds"]) <= {"yes", "no", "n/a"}
+    assert (res / "claims.md").read_text().count("\n|") >= len(claims)
+    html = (res / "index.html").read_text()
+    for case in CASES:
+        for name in FIGURES:
+            assert f"dlm/{case}/figures/{name}.png" in html
+    assert "dlm/walls/walls.png" in html
+    for rule_log in ("summary", "claims", "index"):
+        assert (repo / "logs" / "smoke" / f"{rule_log}.log").exists()
+        assert (repo / "benchmarks" / "smoke" / f"{rule_log}.tsv").exists()
+
+
+@pytest.mark.workflow
+@pytest.mark.slow
+def test_smoke_workflow_with_synthetic_simulator(tmp_path):
+    """The pipeline's plumbing, independent of the solver: analysis.synthetic stands in for dlm."""
+    repo = repo_copy(tmp_path / "repo")
+    r = snakemake("--cores", "2", "--config", "profile=smoke",
+                  f"dlm_command={sys.executable} -m analysis.synthetic", cwd=repo, timeout=1200)
+    assert r.returncode == 0, r.stderr[-3000:]
+    check_smoke_outputs(repo, "synthetic")
+    # nothing left to do
+    r = snakemake("-n", "--cores", "2", "--config", "profile=smoke",
+                  f"dlm_command={sys.executable} -m analysis.synthetic", cwd=repo)
+    assert "Nothing to be done" in r.stdout + r.stderr
+
+
+@pytest.mark.workflow
+@pytest.mark.slow
+def test_smoke_workflow(tmp_path):
+    """`snakemake --cores 2 --config profile=smoke` with the real dlm: every case, every output."""
+    repo = repo_copy(tmp_path / "repo")
+    r = snakemake("--cores", "2", "--config", "profile=smoke", cwd=repo, timeout=5400)
+    logs = "\n".join(p.read_text()[-1500:] for p in (repo / "logs").rglob("*.log")) if r.returncode else ""
+    assert r.returncode == 0, r.stderr[-3000:] + logs
+    check_smoke_outputs(repo, "dlm")
