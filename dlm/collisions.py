@@ -119,7 +119,8 @@ class ThesisRepulsion(CollisionModel):
     def __init__(self, box_cm, walls, range_cm, eps_p, eps_w):
         self.geometry = _Box(box_cm, walls)
         for key, v in (("range_cm", range_cm), ("eps_p", eps_p), ("eps_w", eps_w)):
-            if not (isinstance(v, numbers.Real) and not isinstance(v, bool) and math.isfinite(v) and v > 0):
+            ok = isinstance(v, numbers.Real) and not isinstance(v, bool)
+            if not (ok and math.isfinite(v) and v > 0):
                 unit = "cm" if key == "range_cm" else "cm^3/dyn"
                 raise ValueError(f"ThesisRepulsion: {key} = {v!r} {unit}: must be a positive number")
         self.range_cm = float(range_cm)
