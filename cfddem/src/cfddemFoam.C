@@ -85,7 +85,6 @@ int main(int argc, char *argv[])
     const scalar smoothingLength = readScalar(props.lookup("smoothingLength"));
     const scalar epsMin = readScalar(props.lookup("voidFractionMin"));
     const label quadK = readLabel(props.lookup("quadratureLattice"));
-    const bool fixedParticles = readBool(props.lookup("particlesFixed"));
     const vector boxLo(props.lookup("boxMin"));
     const vector boxHi(props.lookup("boxMax"));
     const Vector<label> nCells(props.lookup("nCells"));
@@ -98,10 +97,10 @@ int main(int argc, char *argv[])
 
     std::vector<EventState> events;
     {
-        const PtrList<entry> evs(props.lookup("events"));
-        forAll(evs, i)
+        const dictionary& evDict = props.subDict("events");   // e0, e1, ... in time order
+        for (label i = 0; evDict.found("e" + Foam::name(i)); ++i)
         {
-            const dictionary& d = evs[i].dict();
+            const dictionary& d = evDict.subDict("e" + Foam::name(i));
             EventState e;
             e.time = readScalar(d.lookup("time"));
             e.gravity = vector(d.lookup("gravity"));
@@ -158,6 +157,7 @@ int main(int argc, char *argv[])
 
     dimensionedScalar nu("nu", dimViscosity, events[0].nu);
     dimensionedVector Gk("Gk", dimAcceleration, events[0].meanGradient/rhoF);   // G/rho_f
+    const dimensionedScalar rhoFd("rhoF", dimDensity, rhoF);
     const dimensionedScalar smoothD("smoothD", dimArea, sqr(0.5*smoothingLength));
 
     // ---- DEM --------------------------------------------------------------------------------------
@@ -309,9 +309,7 @@ int main(int argc, char *argv[])
             nu.value() = e.nu;
             Gk.value() = e.meanGradient/rhoF;
             const scalar gMag = mag(e.gravity)*(1.0 - rhoF/e.rhoParticle);
-            OStringStream cmd;
             dem->command("unfix cfddem_gravity");
-            if (nP > 0)
             {
                 std::ostringstream s;
                 s.precision(17);
@@ -413,7 +411,7 @@ int main(int argc, char *argv[])
     phi = fvc::flux(voidfraction*U);
     computeDrag();
     computeParticleForces();
-    if (!fixedParticles || true) dem->setCouplingForce(force);
+    dem->setCouplingForce(force);
     writeSeries();
     const label outputEvery = max(label(1), label(std::round(outputInterval/dtCfd)));
     tCouple += wallclock() - tStart;
@@ -451,7 +449,7 @@ int main(int argc, char *argv[])
           - fvm::laplacian(nu*voidfraction, U)
           - fvc::div(nu*voidfraction*dev2(T(fvc::grad(U))))
          ==
-            Ksl/rhoF*Us - fvm::Sp(Ksl/rhoF, U) - voidfraction*Gk
+            Ksl/rhoFd*Us - fvm::Sp(Ksl/rhoFd, U) - voidfraction*Gk
         );
         if (piso.momentumPredictor())
         {

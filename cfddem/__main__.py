@@ -1,0 +1,3 @@
+from cfddem.cli import main
+
+raise SystemExit(main())
