@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 
 R_CM = 0.1   # particle radius of the thesis cases
+STEADY_DRIFT_MAX = 0.05   # |drift| of the slug speed across a steady window above this: not steady
 
 CLAIMS = {
     1: "Three layers of particles were formed, and while the top layer of the slug moved fast, "
@@ -56,8 +57,26 @@ def _ratio(a, b):
     return a / b
 
 
+def _steadiness_note(m, cases: str) -> str:
+    bad = []
+    for c in cases.split(" vs "):
+        for k, ph in enumerate(_get(m, c, "phases") or []):
+            d = ph.get("steady_drift")
+            if d is not None and not (abs(d) <= STEADY_DRIFT_MAX):
+                bad.append(f"{c} phase {k}: drift {d:.2g}")
+    return ("not steady (" + "; ".join(bad) + ")") if bad else ""
+
+
 def evaluate(m: dict) -> list[dict]:
-    """m: case name -> metrics dict (one simulator)."""
+    """m: case name -> metrics dict (one simulator).  Each row's 'note' names the cases whose speed
+    was still drifting in its steady window, where the comparison is only of the latest speeds."""
+    rows = _evaluate(m)
+    for r in rows:
+        r["note"] = _steadiness_note(m, r["cases"])
+    return rows
+
+
+def _evaluate(m: dict) -> list[dict]:
     rows = []
     # 1. three layers: top fast, bottom slow; bottom hardly lifted
     for c in ("A", "B"):

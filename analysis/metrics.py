@@ -1,6 +1,8 @@
 """Slug metrics (thesis ch. 5): steady slug velocity along the flow, time to reach it, rise or fall
 of the centre of mass in x (against gravity), mean velocity per layer of particles binned by height.
 
+``steady_drift`` (change across that window over its mean) says whether the phase was steady at all:
+at |drift| above a few per cent the "steady" value is only the latest speed (e.g. in smoke runs).
 A run is split into *phases* at its event times (cases C, D); each phase gets its own steady value,
 taken as the mean over the last ``STEADY_FRACTION`` of the phase.
 """
@@ -51,6 +53,15 @@ def window_mean(t, y, t0, t1, fraction=STEADY_FRACTION) -> float:
     if not m.any():
         raise ValueError(f"no samples in [{lo}, {t1}] s")
     return float(np.mean(y[m]))
+
+
+def window_drift(t, y, t0, t1, fraction=STEADY_FRACTION) -> float:
+    """Change of y across the steady window relative to its mean: a steady phase has |drift| << 1."""
+    t, y = np.asarray(t), np.asarray(y)
+    lo = t1 - fraction * (t1 - t0)
+    mean = window_mean(t, y, t0, t1, fraction)
+    change = value_at(t, y, t1) - value_at(t, y, lo)
+    return float(change / abs(mean)) if mean != 0 else float("nan")
 
 
 def value_at(t, y, t0) -> float:
@@ -162,6 +173,7 @@ def run_metrics(run) -> dict:
             "slug_speed_start_cm_s": value_at(t, s, t0),
             "slug_speed_steady_cm_s": u_steady,
             "time_to_90pct_s": time_to_reach(t, s, t0, t1, u_steady),
+            "steady_drift": window_drift(t, s, t0, t1),
             "com_up_start_cm": value_at(t, com_up, t0),
             "com_up_end_cm": value_at(t, com_up, t1),
             "com_up_change_cm": value_at(t, com_up, t1) - value_at(t, com_up, t0),
@@ -172,6 +184,7 @@ def run_metrics(run) -> dict:
     first = out["phases"][0]
     out["slug_speed_steady_cm_s"] = first["slug_speed_steady_cm_s"]
     out["time_to_90pct_s"] = first["time_to_90pct_s"]
+    out["steady_drift"] = first["steady_drift"]
     out["slug_speed_final_cm_s"] = last["slug_speed_steady_cm_s"]
     out["com_up_change_cm"] = float(com_up[-1] - com_up[0])
     out["com_up_max_rise_cm"] = float(com_up.max() - com_up[0])

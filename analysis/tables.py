@@ -49,6 +49,7 @@ def summary_frame(metrics: list[dict], cases_dir="cases") -> pd.DataFrame:
             "Re_particle_ours": reynolds_particle(case),
             "t_end_s": m["t_end_s"],
             "slug_speed_steady_cm_s": m["slug_speed_steady_cm_s"],
+            "steady_drift": m.get("steady_drift", float("nan")),
             "time_to_90pct_s": m["time_to_90pct_s"],
             "slug_speed_final_cm_s": m["slug_speed_final_cm_s"],
             "com_x_change_cm": m["com_up_change_cm"],
@@ -77,7 +78,8 @@ def write_summary(metrics, csv_path, md_path, profile, cases_dir="cases"):
           "with U_max = G h²/(8 μ) the clear-channel centreline velocity.\n",
           "Slug speed: mean particle velocity along the flow (-z), steady value = mean over the last quarter "
           "of the run (of the first phase, before any event); `time_to_90pct_s`: first time 90 % of it is "
-          "reached; `slug_speed_final_cm_s`: the same over the last phase (after the event for C, D).\n"]
+          "reached; `steady_drift`: change of the speed across that window over its mean (|drift| above a few per "
+          "cent: not yet steady, the values are then only the latest speed); `slug_speed_final_cm_s`: the same over the last phase (after the event for C, D).\n"]
     if df["synthetic"].any():
         md.append("**Warning: some runs are synthetic stand-ins (analysis.synthetic), not simulations.**\n")
     md.append(_md_table(df.drop(columns=["synthetic"])))
@@ -94,7 +96,7 @@ def write_claims(metrics, csv_path, md_path, profile):
         for r in claims.evaluate(ms):
             rows.append({"simulator": sim, **r})
     df = pd.DataFrame(rows, columns=["simulator", "claim", "claim_text", "cases", "metric", "expected",
-                                     "value", "holds"])
+                                     "value", "holds", "note"])
     df.to_csv(csv_path, index=False)
     md = [f"# Thesis claims (chapter 6) as computed checks (profile `{profile}`)\n"]
     for k, text in claims.CLAIMS.items():

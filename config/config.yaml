@@ -16,6 +16,10 @@ threads_per_run: 2
 # the Python running Snakemake if there is one, else `<python> -m dlm.cli`
 dlm_command: ""
 
+# continue a killed run from its DIR/checkpoint.npz (`dlm run --resume`) instead of restarting it;
+# only safe when the case file and profile are unchanged since that checkpoint was written
+resume_runs: false          # on the command line: --config resume_runs=True
+
 # the plane-channel case and its duct twin compared for the effect of side walls
 walls_comparison: {plane: A, duct: A-duct}
 

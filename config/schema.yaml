@@ -24,6 +24,9 @@ properties:
   dlm_command:
     type: string
     default: ""
+  resume_runs:
+    type: boolean
+    default: false
   walls_comparison:
     type: object
     additionalProperties: false

@@ -47,6 +47,8 @@ def test_time_to_reach_exponential():
 def test_window_mean_of_linear_signal_is_window_midpoint():
     t = np.linspace(0, 1, 101)
     assert metrics.window_mean(t, 3 * t + 1, 0.0, 1.0, 0.25) == pytest.approx(3 * 0.875 + 1, rel=1e-12)
+    # drift of a ramp a t over the last quarter of [0, 1]: 0.25 a / (0.875 a)
+    assert metrics.window_drift(t, 3 * t, 0.0, 1.0, 0.25) == pytest.approx(0.25 / 0.875, rel=1e-12)
 
 
 def test_flow_direction_follows_minus_gradient():
@@ -69,6 +71,7 @@ def test_run_metrics_known_answers(run_a):
     assert m["layer_speed_current_cm_s"] == pytest.approx(SPEEDS, rel=1e-5)
     assert m["layer_up_change_cm"] == pytest.approx(RISES, abs=1e-7)
     assert m["event_times_s"] == [] and len(m["phases"]) == 1
+    assert abs(m["steady_drift"]) < 1e-5
 
 
 def test_current_height_binning_differs_when_layers_cross(tmp_path):
@@ -125,6 +128,14 @@ def test_claims_hold_on_thesis_like_metrics():
     rows = claims.evaluate(thesis_like())
     assert {r["claim"] for r in rows} == set(claims.CLAIMS)
     assert [r for r in rows if r["holds"] != "yes"] == []
+    assert {r["note"] for r in rows} == {""}
+
+
+def test_claims_flag_unsteady_cases():
+    m = thesis_like()
+    m["E"]["phases"] = [{**_ph(2, 0.1, 0.0), "steady_drift": 0.3}]
+    notes = {r["cases"]: r["note"] for r in claims.evaluate(m)}
+    assert "E phase 0" in notes["F vs E"] and "E phase 0" in notes["E vs A"] and notes["G vs F"] == ""
 
 
 @pytest.mark.parametrize("change, claim", [

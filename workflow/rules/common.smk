@@ -39,6 +39,11 @@ def set_args(case):
     return " ".join(f"--set {shlex.quote(o)}" for o in case_overrides(f"cases/{case}.yaml", PROF))
 
 
+def resume_arg(outdir):
+    """`--resume` when resume_runs is on and a checkpoint of a killed run exists."""
+    return "--resume" if config.get("resume_runs") and Path(outdir, "checkpoint.npz").exists() else ""
+
+
 def run_files(sim, case):
     return [f"{RES}/{sim}/{case}/{f}" for f in ("slug.csv", "particles.parquet", "run.json")]
 

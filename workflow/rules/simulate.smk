@@ -12,6 +12,7 @@ rule dlm_run:
     params:
         outdir=lambda wildcards, output: str(Path(output.info).parent),
         overrides=lambda wildcards: set_args(wildcards.case),
+        resume=lambda wildcards, output: resume_arg(Path(output.info).parent),
         dlm=DLM,
     threads: THREADS
     conda:
@@ -22,4 +23,4 @@ rule dlm_run:
         f"benchmarks/{PROFILE}/dlm/{{case}}.tsv"
     shell:
         "{params.dlm} run {input.case} --out {params.outdir} {params.overrides}"
-        " --set dlm.threads={threads} > {log} 2>&1"
+        " --set dlm.threads={threads} {params.resume} > {log} 2>&1"
