@@ -63,13 +63,13 @@ def _decompose(case_dir, n_procs, case):
 
 
 def run(case, out_dir, n_procs=1, overrides=(), case_file=None, quiet=False, inflow=None) -> int:
+    # validate before anything else: nothing is written on bad input
+    casegen.check_coupling(case, inflow)
     why = build_info.missing_reason()
     if why:
         raise RunError(why)
     out = Path(out_dir)
     case_dir = out / "case"
-    # validate before touching anything in out_dir
-    casegen.check_coupling(case, inflow)
     out.mkdir(parents=True, exist_ok=True)
     for f in ("slug.csv", "particles.parquet", "run.json"):
         (out / f).unlink(missing_ok=True)

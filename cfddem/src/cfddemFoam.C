@@ -186,6 +186,7 @@ int main(int argc, char *argv[])
     std::vector<double> betaP(nP, 0.0);
     std::vector<double> force(3*size_t(nP), 0.0);
     std::vector<double> dragForce(3*size_t(nP), 0.0);
+    std::vector<double> fluidAtParticle(3*size_t(nP), 0.0), epsAtParticle(nP, 1.0);
 
     auto allreduce = [](std::vector<double>& a)
     {
@@ -288,6 +289,8 @@ int main(int argc, char *argv[])
     {
         std::vector<double> uP, gradpP, epsP;
         interpolate(uP, gradpP, epsP, fvc::grad(p)());
+        fluidAtParticle = uP;
+        epsAtParticle = epsP;
         const vector G = Gk.value()*rhoF;
         for (label ip = 0; ip < nP; ++ip)
         {
@@ -337,7 +340,7 @@ int main(int argc, char *argv[])
         mkDir(outDir);
         particleOut.reset(new OFstream(outDir/"particles.csv"));
         particleOut().precision(12);
-        particleOut() << "t_s,id,x,y,z,vx,vy,vz,wx,wy,wz,radius,density" << nl;
+        particleOut() << "t_s,id,x,y,z,vx,vy,vz,wx,wy,wz,radius,density,ufx,ufy,ufz,eps,fx,fy,fz" << nl;
         fluidOut.reset(new OFstream(outDir/"fluid.csv"));
         fluidOut().precision(12);
         fluidOut() << "t_s,dt_s,flux_m3_s,max_div_1_s,eps_min,eps_max,"
@@ -363,7 +366,11 @@ int main(int argc, char *argv[])
                 for (direction k = 0; k < 3; ++k) o << ',' << P.xUnwrapped[3*ip + k];
                 for (direction k = 0; k < 3; ++k) o << ',' << P.v[3*ip + k];
                 for (direction k = 0; k < 3; ++k) o << ',' << P.omega[3*ip + k];
-                o << ',' << P.radius[ip] << ',' << P.density[ip] << nl;
+                o << ',' << P.radius[ip] << ',' << P.density[ip];
+                for (direction k = 0; k < 3; ++k) o << ',' << fluidAtParticle[3*ip + k];
+                o << ',' << epsAtParticle[ip];
+                for (direction k = 0; k < 3; ++k) o << ',' << force[3*ip + k];
+                o << nl;
             }
         }
         const scalar L = boxHi[flowAxis] - boxLo[flowAxis];

@@ -1,0 +1,55 @@
+"""Bad input is rejected before OpenFOAM or LIGGGHTS start, with a one-line error; momentum exchange."""
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+pytestmark = pytest.mark.cfddem
+
+
+def _cli(tmp_path, *sets):
+    out = tmp_path / "run"
+    out.mkdir()
+    (out / "keep.txt").write_text("x")
+    proc = subprocess.run([sys.executable, "-m", "cfddem", "run", str(REPO / "cases/A.yaml"),
+                           "--out", str(out), *[a for s in sets for a in ("--set", s)]],
+                          cwd=REPO, capture_output=True, text=True, timeout=120)
+    return proc, out
+
+
+@pytest.mark.parametrize("sets, key", [
+    (["cfddem.dt_s=0.002"], "cfddem.dt_s"),                     # DEM dt above 0.2 Rayleigh times
+    (["cfddem.cell_size_cm=0.1"], "cfddem.cell_size_cm"),       # cell smaller than a particle
+    (["cfddem.cell_size_cm=2.0"], "cfddem.cell_size_cm"),       # box cannot be split so
+    (["contact.restitution=1.5"], "contact.restitution"),
+    (["cfddem.drag=stokes"], "cfddem.drag"),                    # schema choice
+    (["run.end_time_s=0.00015"], "run.end_time_s"),             # not whole steps
+])
+def test_bad_input_fails_before_start(tmp_path, sets, key):
+    proc, out = _cli(tmp_path, *sets)
+    assert proc.returncode == 2, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and key in lines[0], proc.stderr
+    # nothing written, nothing started
+    assert sorted(p.name for p in out.iterdir()) == ["keep.txt"]
+
+
+def test_momentum_exchange_is_conservative(tmp_path, solver_built):
+    """Sum of drag forces on the particles = - sum of the fluid's momentum source (same state), to
+    round-off, at every output time of a short case-A run (particles moving, walls, periodic)."""
+    proc, out = _cli(tmp_path, "run.end_time_s=0.02", "run.output_interval_s=0.002")
+    assert proc.returncode == 0, proc.stderr
+    import pandas as pd
+    f = pd.read_csv(out / "case/series/fluid.csv")
+    d = f[["drag_sum_x", "drag_sum_y", "drag_sum_z"]].to_numpy()
+    s = f[["source_sum_x", "source_sum_y", "source_sum_z"]].to_numpy()
+    scale = np.abs(d).max()
+    assert scale > 1e-6            # a real exchange (N)
+    assert np.abs(d + s).max() <= 1e-12 * scale
+    info = json.loads((out / "run.json").read_text())
+    assert info["exchange_check"]["relative"] <= 1e-12
+    assert set(info["timings_s"]) >= {"cfd_s", "dem_s", "coupling_s"}
