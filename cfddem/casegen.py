@@ -155,9 +155,6 @@ def check_coupling(case, inflow=None) -> dict:
     if cfl > MAX_CFL:
         _fail("cfddem.dt_s", dt, "s", f"estimated Courant number {cfl:.3g} exceeds {MAX_CFL} "
               f"(peak velocity {umax:.3g} m/s, cell {min(hx):.3g} cm)")
-    if cd["smoothing_length_cm"] > min(L):
-        _fail("cfddem.smoothing_length_cm", cd["smoothing_length_cm"], "cm",
-              f"longer than the smallest box size {min(L)} cm")
     return {"n": n, "h_cm": hx, "dt": dt, "dt_dem": dt_dem, "rayleigh_time_s": tR,
             "cfl_estimate": cfl, "states": states, "n_particles": nP}
 
@@ -341,10 +338,14 @@ def write_liggghts(case_dir, case, d, inflow=None):
     gdir = g / np.linalg.norm(g) if np.linalg.norm(g) > 0 else np.array([0.0, 0.0, -1.0])
     if gmag < 0:
         gmag, gdir = -gmag, -gdir
+    # contact history (Mindlin) needs atom ids, which LIGGGHTS enables only when atoms exist
+    tangential = "history" if len(X) else "no_history"
     dump_every = max(1, int(round(case["run"]["field_output_interval_s"] / d["dt_dem"])))
     inp = [
         "# LIGGGHTS input written by cfddem.casegen: granular spheres, Hertz-Mindlin, SI units",
-        "atom_style granular", "atom_modify map array",
+        "atom_style granular",
+        # an atom map needs ids, which LIGGGHTS only enables when there are atoms
+        "atom_modify map array" if len(X) else "atom_modify sort 0 0.0",
         "boundary " + " ".join("p" if p else "f" for p in periodic),
         "newton off", "communicate single vel yes", "units si",
         "read_data particles.data",
@@ -353,13 +354,13 @@ def write_liggghts(case_dir, case, d, inflow=None):
         f"fix m2 all property/global poissonsRatio peratomtype {c['poisson_ratio']:.17g}",
         f"fix m3 all property/global coefficientRestitution peratomtypepair 1 {c['restitution']:.17g}",
         f"fix m4 all property/global coefficientFriction peratomtypepair 1 {c['friction']:.17g}",
-        "pair_style gran model hertz tangential history", "pair_coeff * *",
+        f"pair_style gran model hertz tangential {tangential}", "pair_coeff * *",
         f"timestep {d['dt_dem']:.17g}",
     ]
     for a in range(3):
         if not periodic[a]:
             for side, val in (("lo", 0.0), ("hi", L[a])):
-                inp.append(f"fix wall_{'xyz'[a]}{side} all wall/gran model hertz tangential history "
+                inp.append(f"fix wall_{'xyz'[a]}{side} all wall/gran model hertz tangential {tangential} "
                            f"primitive type 1 {'xyz'[a]}plane {val:.17g}")
     motion = case["particles"]["motion"]
     if motion == "free":
@@ -369,7 +370,10 @@ def write_liggghts(case_dir, case, d, inflow=None):
         inp.append(f"fix integrate all move linear {v[0]:.17g} {v[1]:.17g} {v[2]:.17g}")
     inp += [
         f"fix cfddem_gravity all gravity {gmag:.17g} vector {gdir[0]:.17g} {gdir[1]:.17g} {gdir[2]:.17g}",
-        "fix cfd all couple/cfd couple_every 0 mpi", "fix cfd2 all couple/cfd/force",
+    ]
+    if len(X):   # couple/cfd needs atoms with ids
+        inp += ["fix cfd all couple/cfd couple_every 0 mpi", "fix cfd2 all couple/cfd/force"]
+    inp += [
         "thermo_style custom step atoms ke", "thermo 10000", "thermo_modify lost error norm no",
         f"dump vtk all custom/vtk {dump_every} post/particles_*.vtk id x y z vx vy vz "
         "omegax omegay omegaz fx fy fz radius",

@@ -44,6 +44,10 @@ def _tool(cmd, case_dir, log_name, quiet=True, progress=False):
         rc = proc.wait()
     if rc != 0:
         tail = [ln for ln in log.read_text(errors="replace").splitlines() if ln.strip()][-12:]
+        dem_screen = Path(case_dir) / "log.liggghts.screen"
+        if dem_screen.exists():   # LIGGGHTS reports its errors there, then aborts MPI
+            tail += [ln for ln in dem_screen.read_text(errors="replace").splitlines()
+                     if ln.startswith("ERROR")]
         why = next((ln.strip() for ln in reversed(tail) if "ERROR" in ln or "FATAL" in ln or "rror" in ln),
                    tail[-1].strip() if tail else "no output")
         raise RunError(f"{cmd[0] if cmd[0] != 'mpirun' else cmd[3]} failed (exit {rc}): {why} "

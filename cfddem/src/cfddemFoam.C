@@ -317,7 +317,7 @@ int main(int argc, char *argv[])
                 std::ostringstream s;
                 s.precision(17);
                 s << "set group all density " << e.rhoParticle;
-                dem->command(s.str());
+                if (nP > 0) dem->command(s.str());   // 'set' refuses an empty system
                 std::ostringstream g;
                 g.precision(17);
                 vector dir = mag(e.gravity) > 0 ? e.gravity/mag(e.gravity) : vector(0, 0, -1);

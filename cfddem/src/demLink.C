@@ -22,7 +22,7 @@ DemLink::DemLink(const std::string& inputScript, MPI_Comm comm, const std::strin
 :
     lmp_(nullptr), comm_(comm), firstRun_(true)
 {
-    std::vector<std::string> args = {"liggghts", "-log", logFile, "-echo", "none", "-screen", "none"};
+    std::vector<std::string> args = {"liggghts", "-log", logFile, "-echo", "none", "-screen", "log.liggghts.screen"};
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(&a[0]);
     lmp_ = new LAMMPS_NS::LAMMPS(static_cast<int>(argv.size()), argv.data(), comm);
