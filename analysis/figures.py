@@ -85,7 +85,8 @@ def fig_snapshots(run, path, times=None):
     periodic = [b == "periodic" for b in case["domain"]["boundaries"]]
     times = times or snapshot_times(run)
     lid = layer_ids(run.particles, case)
-    fig = plt.figure(figsize=(4.2 * len(times), 7.0))
+    fig = plt.figure(figsize=(4.4 * len(times), 5.6))
+    gs = fig.add_gridspec(2, len(times), height_ratios=[2.4, 1.0])
     for k, t in enumerate(times):
         f = run.frame(t)
         X = f[["x_cm", "y_cm", "z_cm"]].to_numpy().copy()
@@ -94,16 +95,18 @@ def fig_snapshots(run, path, times=None):
                 X[:, a] = np.mod(X[:, a], L[a])
         c = [LAYER_COLOURS[lid[i] % len(LAYER_COLOURS)] for i in f["id"]]
         t_shown = float(f["t_s"].iloc[0])
-        ax = fig.add_subplot(2, len(times), k + 1, projection="3d")
+        ax = fig.add_subplot(gs[0, k], projection="3d")
         ax.scatter(X[:, 2], X[:, 1], X[:, 0], c=c, s=40, depthshade=True, edgecolors="k", linewidths=0.3)
         ax.set_xlim(0, L[2]); ax.set_ylim(0, L[1]); ax.set_zlim(0, L[0])
         ax.set_box_aspect((L[2], L[1], L[0]))
-        ax.set_xlabel("z (cm)"); ax.set_ylabel("y"); ax.set_zlabel("x (cm)")
+        ax.set_yticks([0, L[1]])
+        ax.set_xlabel("z (cm)"); ax.set_ylabel("y (cm)"); ax.set_zlabel("x (cm)")
         ax.set_title(f"t = {t_shown:.4g} s", fontsize=10)
         ax.view_init(elev=18, azim=-60)
-        ax2 = fig.add_subplot(2, len(times), len(times) + k + 1)
-        # circles of the true radius in the yz plane (seen from above, along -x)
-        for (x, y, z), col in zip(X, c):
+        ax2 = fig.add_subplot(gs[1, k])
+        # circles of the true radius in the yz plane, seen from above (along -x): higher ones on top
+        for n in np.argsort(X[:, 0]):
+            (x, y, z), col = X[n], c[n]
             ax2.add_patch(plt.Circle((z, y), f["radius_cm"].iloc[0], color=col, ec="k", lw=0.3, alpha=0.8))
         ax2.set_xlim(0, L[2]); ax2.set_ylim(0, L[1]); ax2.set_aspect("equal")
         ax2.set_xlabel("z (cm)"); ax2.set_ylabel("y (cm)")
@@ -112,7 +115,7 @@ def fig_snapshots(run, path, times=None):
                for col, lab in zip(LAYER_COLOURS, ["bottom layer", "middle layer", "top layer"])]
     fig.legend(handles=handles, loc="lower center", ncol=3, fontsize=8)
     fig.suptitle(_title(run) + "  (flow along -z, gravity along -x; layers by initial height)", fontsize=9)
-    fig.tight_layout(rect=(0, 0.04, 1, 0.96))
+    fig.tight_layout(rect=(0, 0.05, 1, 0.96))
     fig.savefig(path, dpi=DPI)
     plt.close(fig)
 
