@@ -1,0 +1,81 @@
+"""Packed and fluidised beds: the coupled pressure drop against Ergun's equation and against the
+bed's buoyant weight per area."""
+import math
+
+import numpy as np
+import pytest
+
+from conftest import make_case, run_case
+
+pytestmark = pytest.mark.cfddem
+
+D = 0.1                      # cm, particle diameter (1 mm)
+MU, RHO_F = 0.01, 1.0        # water, CGS
+
+
+def ergun_gradient(U, eps):
+    """Ergun (1952): -dp/dx (dyn/cm^3) at superficial velocity U (cm/s)."""
+    return (150 * (1 - eps) ** 2 * MU * U / (eps ** 3 * D ** 2)
+            + 1.75 * (1 - eps) * RHO_F * U ** 2 / (eps ** 3 * D))
+
+
+def closure_gradient(law, U, eps):
+    """-dp/dx of a homogeneous bed for the closure itself: n f_d / eps with n = 6 phi/(pi d^3)
+    and f_d the closure's drag at interstitial slip U/eps (papers' formulas, CGS)."""
+    phi = 1 - eps
+    Re = RHO_F * D * U / MU
+    w = U / eps
+    if law == "difelice":
+        Cd = (0.63 + 4.8 / math.sqrt(Re)) ** 2
+        chi = 3.7 - 0.65 * math.exp(-(1.5 - math.log10(Re)) ** 2 / 2)
+        f = 0.5 * Cd * RHO_F * math.pi * D ** 2 / 4 * eps ** (2 - chi) * w * w
+    else:  # beetstra
+        F = (10 * phi / eps ** 2 + eps ** 2 * (1 + 1.5 * math.sqrt(phi))
+             + 0.413 * Re / (24 * eps ** 2) * (1 / eps + 3 * eps * phi + 8.4 * Re ** -0.343)
+             / (1 + 10 ** (3 * phi) * Re ** (-(1 + 4 * phi) / 2)))
+        f = 3 * math.pi * MU * D * U * F
+    return 6 * phi / (math.pi * D ** 3) * f / eps
+
+
+def packed_bed_case(G):
+    """Fixed simple-cubic array (spacing 1.001 d, eps = 0.4779) filling a periodic box, one sphere
+    per cell, driven by the mean gradient G along z."""
+    s = 1.001 * D
+    n = 4
+    return make_case(
+        domain={"size_cm": [n * s] * 3, "boundaries": ["periodic"] * 3},
+        fluid={"density_g_cm3": RHO_F, "viscosity_P": MU},
+        forcing={"mean_pressure_gradient_dyn_cm3": [0.0, 0.0, G], "gravity_cm_s2": [0.0, 0.0, 0.0]},
+        particles={"radius_cm": D / 2, "density_g_cm3": 2.5, "motion": "fixed",
+                   "arrangement": {"type": "lattice", "counts": [n] * 3, "spacing_cm": [s] * 3,
+                                   "first_center_cm": [s / 2] * 3}},
+        cfddem={"cell_size_cm": s, "dt_s": 1e-3, "coupling_interval": 100, "smoothing_length_cm": 0.2},
+        run={"end_time_s": 0.06, "output_interval_s": 0.01, "field_output_interval_s": 0.06},
+    )
+
+
+def _superficial(res, case):
+    L = case["domain"]["size_cm"]
+    f = res["slug"].iloc[-1]
+    return -f["fluid_flux_cm3_s"] / (L[0] * L[1])      # flow along -z
+
+
+@pytest.mark.parametrize("U_target", [0.1, 1.0])      # Re_p = 1 and 10
+@pytest.mark.parametrize("law", ["ergun", "difelice", "beetstra"])
+def test_packed_bed(tmp_path, solver_built, law, U_target):
+    eps = 1 - math.pi / 6 / 1.001 ** 3
+    G = ergun_gradient(U_target, eps) if law == "ergun" else closure_gradient(law, U_target, eps)
+    case = packed_bed_case(G)
+    res = run_case(case, tmp_path, drag=law)
+    U = _superficial(res, case)
+    eps_sim = res["fluid"]["eps_min"].iloc[-1], res["fluid"]["eps_max"].iloc[-1]
+    ergun = ergun_gradient(U, eps)
+    own = ergun if law == "ergun" else closure_gradient(law, U, eps)
+    print(f"{law} U_s {U:.5g} cm/s (target {U_target}), G {G:.5g} dyn/cm^3: Ergun {ergun:.5g} "
+          f"({G / ergun - 1:+.2%}), closure {own:.5g} ({G / own - 1:+.2%}), eps {eps_sim}")
+    assert abs(eps_sim[0] - eps) < 1e-6 and abs(eps_sim[1] - eps) < 1e-6
+    # the solver reproduces the bed pressure drop of its closure (uniform bed: exact up to solver
+    # tolerances and the flow's approach to steady state)
+    assert abs(G / own - 1) < 0.01
+    if law == "ergun":
+        assert abs(G / ergun - 1) < 0.10
