@@ -44,8 +44,10 @@ def test_lint_clean():
 
 @pytest.mark.workflow
 @pytest.mark.parametrize("profile, prefix", [("full", "results"), ("smoke", "results/smoke")])
-def test_dry_run_plans_every_step(profile, prefix):
-    r = snakemake("-n", "--cores", "2", "--config", f"profile={profile}", "--forceall")
+def test_dry_run_plans_every_step(profile, prefix, tmp_path):
+    # in a copy: results (complete or being made) in the working tree must not matter
+    repo = repo_copy(tmp_path / "repo")
+    r = snakemake("-n", "--cores", "2", "--config", f"profile={profile}", cwd=repo)
     assert r.returncode == 0, r.stderr
     out = r.stdout + r.stderr
     n = len(CASES)
