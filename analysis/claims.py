@@ -100,6 +100,11 @@ def _evaluate(m: dict) -> list[dict]:
     rab = _ratio(ub, ua)
     rows.append(_row(2, "B vs A", "U_B / U_A (thesis 5.3: 'nearly the same as for case (A)' at doubled "
                      "gradient)", "0.8 .. 1.25", rab, None if rab is None else 0.8 <= rab <= 1.25))
+    ta, tb = _get(m, "A", "lift_onset_s"), _get(m, "B", "lift_onset_s")
+    rows.append(_row(2, "B vs A", "onset of lift, first upward crossing of the mean x velocity (s), B and A "
+                     "(thesis 5.3: 0.183 s and 0.343 s)", "B earlier than A",
+                     None if ta is None or tb is None else [tb, ta],
+                     None if ta is None or tb is None or math.isnan(ta) or math.isnan(tb) else tb < ta))
     # 3. reduced gravity (C, after the event): faster and lifted
     pre, post = _get(m, "C", "phases", 0), _get(m, "C", "phases", 1)
     if pre is not None and post is not None:

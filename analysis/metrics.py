@@ -93,6 +93,18 @@ def time_to_reach(t, y, t0, t1, target, fraction=REACH_FRACTION) -> float:
     return float(tk - t0)
 
 
+def first_upward_crossing(t, v) -> float:
+    """First time v goes from <= 0 to > 0 (linear interpolation); nan if it never does.
+    Applied to the slug's mean x velocity it dates the onset of lift (thesis 5.3: the x velocity
+    increases at t = 0.183 s in case B against 0.343 s in case A)."""
+    t, v = np.asarray(t, float), np.asarray(v, float)
+    k = np.nonzero((v[:-1] <= 0) & (v[1:] > 0))[0]
+    if len(k) == 0:
+        return float("nan")
+    k = k[0]
+    return float(t[k] + (0 - v[k]) / (v[k + 1] - v[k]) * (t[k + 1] - t[k]))
+
+
 def layer_ids(particles: pd.DataFrame, case, n_layers=N_LAYERS) -> dict[int, int]:
     """Layer (0 = bottom) of each particle id by its initial height: equal-count bins of the
     initial heights sorted (ties by id), so a lattice with n_layers rows gives exactly its rows."""
@@ -186,6 +198,7 @@ def run_metrics(run) -> dict:
     out["time_to_90pct_s"] = first["time_to_90pct_s"]
     out["steady_drift"] = first["steady_drift"]
     out["slug_speed_final_cm_s"] = last["slug_speed_steady_cm_s"]
+    out["lift_onset_s"] = first_upward_crossing(t, v_up)
     out["com_up_change_cm"] = float(com_up[-1] - com_up[0])
     out["com_up_max_rise_cm"] = float(com_up.max() - com_up[0])
     try:

@@ -52,6 +52,7 @@ def summary_frame(metrics: list[dict], cases_dir="cases") -> pd.DataFrame:
             "steady_drift": m.get("steady_drift", float("nan")),
             "time_to_90pct_s": m["time_to_90pct_s"],
             "slug_speed_final_cm_s": m["slug_speed_final_cm_s"],
+            "lift_onset_s": m.get("lift_onset_s", float("nan")),
             "com_x_change_cm": m["com_up_change_cm"],
             "com_x_max_rise_cm": m["com_up_max_rise_cm"],
         }

@@ -51,6 +51,12 @@ def test_window_mean_of_linear_signal_is_window_midpoint():
     assert metrics.window_drift(t, 3 * t, 0.0, 1.0, 0.25) == pytest.approx(0.25 / 0.875, rel=1e-12)
 
 
+def test_first_upward_crossing():
+    t = np.linspace(0, 0.6, 61)
+    assert metrics.first_upward_crossing(t, np.sin(2 * np.pi * (t - 0.3))) == pytest.approx(0.3, abs=1e-12)
+    assert math.isnan(metrics.first_upward_crossing(t, -1 - t))
+
+
 def test_flow_direction_follows_minus_gradient():
     assert metrics.flow_direction(case("A")).tolist() == [0.0, 0.0, -1.0]
     assert metrics.up_axis(case("A")) == 0
@@ -108,7 +114,7 @@ def test_load_run_errors(tmp_path, run_a):
 
 
 def _m(U, G, rise=0.0, layers=(1, 2, 3), layer_rise=(0.0, 0.0, 0.1), phases=None):
-    return {"slug_speed_steady_cm_s": U, "gradient_dyn_cm3": G, "com_up_change_cm": rise,
+    return {"slug_speed_steady_cm_s": U, "gradient_dyn_cm3": G, "com_up_change_cm": rise, "lift_onset_s": 0.3,
             "layer_speed_initial_cm_s": list(layers), "layer_up_change_cm": list(layer_rise),
             "phases": phases or [], "time_to_90pct_s": 0.1}
 
@@ -118,7 +124,7 @@ def _ph(U, t90, rise):
 
 
 def thesis_like():
-    return {"A": _m(10, 100, 0.1), "B": _m(11, 200, 0.1),
+    return {"A": _m(10, 100, 0.1), "B": {**_m(11, 200, 0.1), "lift_onset_s": 0.2},
             "C": _m(20, 400, phases=[_ph(20, 0.2, 0.0), _ph(25, 0.1, 0.2)]),
             "D": _m(20, 400, phases=[_ph(20, 0.2, 0.0), _ph(2, 0.05, -0.1)]),
             "E": _m(2, 100, -0.05), "F": _m(4.1, 200, 0.0), "G": _m(2, 200, -0.1)}
@@ -141,6 +147,7 @@ def test_claims_flag_unsteady_cases():
 @pytest.mark.parametrize("change, claim", [
     (lambda m: m["A"].update(layer_speed_initial_cm_s=[3, 2, 1]), 1),
     (lambda m: m["B"].update(slug_speed_steady_cm_s=25), 2),
+    (lambda m: m["B"].update(lift_onset_s=0.4), 2),
     (lambda m: m["C"]["phases"][1].update(slug_speed_steady_cm_s=15), 3),
     (lambda m: m["D"]["phases"][1].update(time_to_90pct_s=0.3), 4),
     (lambda m: m["G"].update(com_up_change_cm=0.5), 5),
