@@ -5,6 +5,7 @@
   summary --profile P --csv C --md M M1.json..  summary table (with both Reynolds numbers)
   claims  --profile P --csv C --md M M1.json..  thesis claims table
   walls   PLANE_RUN DUCT_RUN --png --csv --md   side-wall effect (A against A-duct)
+  publish RESULTS DEST --profile P              copy the small outputs for committing (docs/results)
   index   --out index.html [--summary C] [--claims C] [--walls C] PNG..
 Errors: one line on stderr, exit status 1, no output written.
 """
@@ -57,6 +58,11 @@ def _index(a):
     write_index(a.out, a.figures, a.summary, a.claims, a.walls, a.title)
 
 
+def _publish(a):
+    from .publish import publish
+    publish(a.results, a.dest, a.profile)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="python -m analysis.cli")
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -80,6 +86,9 @@ def main(argv=None):
     p.add_argument("--title", default="slugflow results")
     p.add_argument("figures", nargs="*")
     p.set_defaults(f=_index)
+    p = sub.add_parser("publish")
+    p.add_argument("results"); p.add_argument("dest"); p.add_argument("--profile", required=True)
+    p.set_defaults(f=_publish)
     a = ap.parse_args(argv)
     try:
         a.f(a)

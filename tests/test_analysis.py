@@ -1,6 +1,7 @@
 """Slug metrics, claims and tables on synthetic trajectories whose answers are known in closed form
 (analysis.synthetic: layer k moves with the flow at U_k (1 - exp(-t/tau)) and rises a_k (1 - exp(-t/tau)))."""
 import json
+import shutil
 import math
 from pathlib import Path
 
@@ -201,3 +202,18 @@ def test_tables_and_index(tmp_path, run_a):
     html = (tmp_path / "index.html").read_text()
     assert all(f"figs/{p.name}" in html for p in pngs)
     assert "4.05" in html
+
+
+def test_publish_copies_small_outputs_only(tmp_path, run_a):
+    from analysis.publish import publish
+    res = tmp_path / "results"
+    shutil.copytree(run_a.path, res / "dlm" / "A")
+    (res / "summary.csv").write_text("a\n1\n")
+    (res / "smoke" / "dlm").mkdir(parents=True)
+    (res / "smoke" / "summary.csv").write_text("a\n1\n")
+    publish(res, tmp_path / "pub", "full")
+    got = sorted(str(p.relative_to(tmp_path / "pub")) for p in (tmp_path / "pub").rglob("*") if p.is_file())
+    assert got == ["README.md", "dlm/A/run.json", "dlm/A/slug.csv", "summary.csv"]
+    readme = (tmp_path / "pub" / "README.md").read_text()
+    # one row per run: simulator folder, case, ..., synthetic flag from run.json
+    assert "| dlm | A |" in readme and readme.rstrip().endswith("| True |")

@@ -123,3 +123,25 @@ rule index:
     shell:
         "{params.python} -m analysis.cli index --out {output.html} --summary {input.summary}"
         " --claims {input.claims} {params.walls} --title '{params.title}' {input.figures} > {log} 2>&1"
+
+
+rule publish:
+    # not part of the default target: `snakemake --cores 2 publish` after a complete run
+    input:
+        index=f"{RES}/index.html",
+        summary=f"{RES}/summary.csv",
+        claims=f"{RES}/claims.csv",
+    output:
+        directory(PUBLISH),
+    params:
+        python=PYTHON,
+        results=lambda wildcards, input: str(Path(input.index).parent),
+        profile=PROFILE,
+    conda:
+        "../envs/slugflow.yaml"
+    log:
+        f"logs/{PROFILE}/publish.log",
+    benchmark:
+        f"benchmarks/{PROFILE}/publish.tsv"
+    shell:
+        "{params.python} -m analysis.cli publish {params.results} {output} --profile {params.profile} > {log} 2>&1"

@@ -16,6 +16,8 @@ CASES = list(config["cases"])
 SIMULATORS = list(config["simulators"])
 THREADS = int(config.get("threads_per_run", 2))
 PYTHON = shlex.quote(sys.executable)
+# where `snakemake publish` copies the small outputs for committing
+PUBLISH = "docs/results" if PROFILE == "full" else f"docs/results-{PROFILE}"
 WALLS = config.get("walls_comparison") or {}
 DO_WALLS = bool(WALLS) and WALLS["plane"] in CASES and WALLS["duct"] in CASES
 

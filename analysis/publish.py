@@ -1,0 +1,47 @@
+"""Copy a profile's small outputs (tables, slug CSVs, metrics, figures, index) into a folder meant to be
+committed (docs/results), keeping their relative paths, plus a README.md naming the git revision(s) and
+wall times that produced them.  Large files (particles.parquet, VTK fields, checkpoints) are left out."""
+from __future__ import annotations
+
+import json
+import shutil
+import time
+from pathlib import Path
+
+SMALL = ("*.csv", "*.md", "*.html", "*.json", "*.png")
+SKIP_NAMES = {"checkpoint.npz"}
+
+
+def publish(results: Path, dest: Path, profile: str) -> list[Path]:
+    results, dest = Path(results), Path(dest)
+    if dest.exists():
+        shutil.rmtree(dest)
+    copied = []
+    for pattern in SMALL:
+        for src in sorted(results.rglob(pattern)):
+            rel = src.relative_to(results)
+            if src.name in SKIP_NAMES or (profile == "full" and rel.parts[0] == "smoke"):
+                continue
+            (dest / rel).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(src, dest / rel)
+            copied.append(dest / rel)
+    runs = []
+    for info_path in sorted(results.glob("*/*/run.json")):
+        info = json.loads(info_path.read_text())
+        runs.append((info_path.parent.parent.name, info_path.parent.name, info.get("git_revision"),
+                     info.get("wall_time_s"), info.get("steps"), info.get("ms_per_step"),
+                     bool(info.get("synthetic"))))
+    total = sum(r[3] or 0 for r in runs)
+    lines = [f"# Results of the `{profile}` profile\n",
+             f"Published {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())} from `{results}` by "
+             "`snakemake --cores 2 publish`. Open [index.html](index.html) (or [index.md](index.md)) for every "
+             "figure with the summary and claims tables.\n",
+             f"Total simulator wall time: {total:.0f} s ({total / 3600:.2f} h).\n",
+             "| simulator | case | git revision | wall time (s) | steps | ms/step | synthetic |",
+             "|---|---|---|---|---|---|---|"]
+    for sim, case, rev, wall, steps, ms, syn in runs:
+        f = lambda v, fmt: format(v, fmt) if isinstance(v, (int, float)) else str(v)
+        lines.append(f"| {sim} | {case} | {rev} | {f(wall, '.0f')} | {steps} | {f(ms, '.1f')} | {syn} |")
+    (dest / "README.md").parent.mkdir(parents=True, exist_ok=True)
+    (dest / "README.md").write_text("\n".join(lines) + "\n")
+    return copied
