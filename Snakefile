@@ -1,7 +1,9 @@
 # slugflow pipeline: simulate -> analyse -> figures per case, then summary, thesis claims, index.
 #   snakemake --cores 2                          full profile, every case (results/)
 #   snakemake --cores 2 --config profile=smoke   smoke profile (results/smoke/)
-#   snakemake --cores 2 results/dlm/C/slug.csv   one case, one step (full profile)
+#   snakemake --cores 2 results/dlm/C/slug.csv   one case, one step (full profile); other per-case targets:
+#       results/dlm/C/metrics.json, results/dlm/C/figures/fig5_2b_velocity.png (smoke: results/smoke/dlm/C/...)
+#   snakemake --cores 2 publish                  copy the small outputs to docs/results for committing
 # Configuration: config/config.yaml (schema config/schema.yaml).
 import sys
 from pathlib import Path
