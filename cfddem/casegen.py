@@ -224,7 +224,7 @@ def write_fields(case_dir, patches, inflow=None):
                 elif kind == "inlet":
                     u = [0.0, 0.0, 0.0]
                     u[inflow["axis"]] = inflow["velocity_m_s"]
-                    # superficial inflow velocity; the interstitial value is U/eps with eps = 1 there
+                    # cfddemFoam resets the value to the superficial velocity / eps on the patch
                     lines.append(f"    {name} {{ type fixedValue; value uniform {_vec(u)}; }}")
                 else:
                     lines.append(f"    {name} {{ type zeroGradient; }}")
@@ -308,6 +308,10 @@ def write_properties(case_dir, case, d, inflow=None):
             f"flowAxis {axis};\n"
             f"outputInterval {case['run']['output_interval_s']:.17g};\n"
             f"demInput \"in.liggghts\";\nseriesDir \"series\";\n"
+            + (f"inflowPatch {AXES[inflow['axis']]}min;\ninflowSuperficialVelocity "
+               f"{_vec([inflow['velocity_m_s'] if a == inflow['axis'] else 0.0 for a in range(3)])};\n"
+               if inflow else "")
+            + 
             f"events\n{{\n{ev}\n}}\n")
     _foam(Path(case_dir) / "constant/cfddemProperties", "dictionary", "cfddemProperties", body,
           loc="constant")

@@ -95,6 +95,18 @@ int main(int argc, char *argv[])
     const fileName demInput(props.lookup("demInput"));
     const fileName outDir(props.lookup("seriesDir"));
 
+    label inflowPatch = -1;
+    vector inflowVelocity(Zero);
+    if (props.found("inflowPatch"))
+    {
+        inflowPatch = mesh.boundaryMesh().findPatchID(word(props.lookup("inflowPatch")));
+        inflowVelocity = vector(props.lookup("inflowSuperficialVelocity"));
+        if (inflowPatch < 0)
+        {
+            FatalErrorInFunction << "inflowPatch not found" << exit(FatalError);
+        }
+    }
+
     std::vector<EventState> events;
     {
         const dictionary& evDict = props.subDict("events");   // e0, e1, ... in time order
@@ -232,6 +244,13 @@ int main(int argc, char *argv[])
         smoothEqn.solve(mesh.solver("voidfraction"));
         voidfraction.primitiveFieldRef() = max(min(voidfraction.primitiveField(), 1.0), epsMin);
         voidfraction.correctBoundaryConditions();
+        // fixed superficial inflow (verification cases): interstitial velocity = U_s / eps there
+        if (inflowPatch >= 0)
+        {
+            fvPatchVectorField& Ub = U.boundaryFieldRef()[inflowPatch];
+            const scalarField& epsB = voidfraction.boundaryField()[inflowPatch];
+            Ub == vectorField(epsB.size(), inflowVelocity)/epsB;
+        }
     };
 
     // interpolate cell fields to each particle with the quadrature weights
@@ -351,9 +370,28 @@ int main(int argc, char *argv[])
             if (!mesh.boundary()[patchi].coupled() && mesh.boundary()[patchi].size() > 0)
                 fluidOut() << ",p_mean_Pa_" << mesh.boundary()[patchi].name();
         }
+        forAll(mesh.boundary(), patchi)
+        {
+            if (!mesh.boundary()[patchi].coupled() && mesh.boundary()[patchi].size() > 0)
+                fluidOut() << ",p_integral_Pa_s_" << mesh.boundary()[patchi].name();
+        }
         fluidOut() << nl;
     }
     scalar maxDiv = 0.0;
+    // patch-mean pressures (Pa) and their time integrals over every step (Pa s): time averages
+    // of a pressure that fluctuates from step to step need every step, not the output samples
+    auto patchPressures = [&]()
+    {
+        List<scalar> out;
+        forAll(mesh.boundary(), patchi)
+        {
+            const fvPatch& pp = mesh.boundary()[patchi];
+            if (pp.coupled() || pp.size() == 0) continue;
+            out.append(rhoF*gSum(p.boundaryField()[patchi]*pp.magSf())/gSum(pp.magSf()));
+        }
+        return out;
+    };
+    List<scalar> pIntegral(patchPressures().size(), 0.0);
     auto writeSeries = [&]()
     {
         const scalar t = runTime.value();
@@ -386,13 +424,7 @@ int main(int argc, char *argv[])
         }
         const vector sourceSum = gSum(Ksl.primitiveField()*(Us.primitiveField() - U.primitiveField())
                                       *mesh.V().field());
-        List<scalar> pMeans;
-        forAll(mesh.boundary(), patchi)
-        {
-            const fvPatch& pp = mesh.boundary()[patchi];
-            if (pp.coupled() || pp.size() == 0) continue;
-            pMeans.append(rhoF*gSum(p.boundaryField()[patchi]*pp.magSf())/gSum(pp.magSf()));
-        }
+        const List<scalar> pMeans(patchPressures());
         if (Pstream::master())
         {
             OFstream& o = fluidOut();
@@ -402,6 +434,7 @@ int main(int argc, char *argv[])
             for (direction k = 0; k < 3; ++k) o << ',' << sourceSum[k];
             for (direction k = 0; k < 3; ++k) o << ',' << pforceSum[k];
             forAll(pMeans, i) o << ',' << pMeans[i];
+            forAll(pIntegral, i) o << ',' << pIntegral[i];
             o << nl;
             o.flush();
             particleOut().flush();
@@ -490,6 +523,10 @@ int main(int argc, char *argv[])
             U.correctBoundaryConditions();
         }
         maxDiv = gMax(mag(fvc::div(phi) + fvc::ddt(voidfraction))().primitiveField());
+        {
+            const List<scalar> pNow(patchPressures());
+            forAll(pIntegral, i) pIntegral[i] += pNow[i]*dtCfd;
+        }
         double t3 = wallclock();
         tCfd += t3 - t2;
 
