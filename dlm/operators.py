@@ -161,3 +161,33 @@ def advection_padded(P, walls, h, out):
                             - ub_lo * (P[a, I - bx, J - by, K - bz] + uc)
                     out[a, i, j, k] = acc * q
     return out
+
+
+@njit(cache=True, parallel=True)
+def explicit_update(u, N, N_old, a_new, a_old, dt, force, walls):
+    """u <- u - dt (a_new N + a_old N_old) + dt force  (Adams-Bashforth 2 with variable step for
+    the advection term, a body force per component); wall faces of normal components stay 0."""
+    n0, n1, n2 = u.shape[1], u.shape[2], u.shape[3]
+    for c in range(3):
+        fc = dt * force[c]
+        for i in prange(n0):
+            for j in range(n1):
+                for k in range(n2):
+                    if (c == 0 and walls[0] and i == 0) or (c == 1 and walls[1] and j == 0) \
+                            or (c == 2 and walls[2] and k == 0):
+                        continue
+                    u[c, i, j, k] += fc - dt * (a_new * N[c, i, j, k] + a_old * N_old[c, i, j, k])
+    return u
+
+
+@njit(cache=True, parallel=True)
+def max_abs(f):
+    """max |f|; returns inf if any entry is NaN or infinite (so a blown-up field is noticed)."""
+    g = f.ravel()
+    m = 0.0
+    bad = 0
+    for i in prange(g.size):
+        v = abs(g[i])
+        m = max(m, v)
+        bad += 0 if v < np.inf else 1        # NaN fails the comparison too
+    return np.inf if bad > 0 else m

@@ -100,7 +100,11 @@ SCHEMA = {
         "cfl": F("float", default=0.4, unit="-", positive=True),
         "dt_max_s": F("float", default=1.0e-3, unit="s", positive=True),
         "dt_min_s": F("float", default=1.0e-7, unit="s", positive=True),
-        "indicator_width_h": F("float", default=1.5, unit="h", nonneg=True),
+        "indicator_width_h": F("float", default=0.0, unit="h", nonneg=True),
+        "footprint_offset_h": F("float", default=0.25, unit="h",
+                                doc="footprint radius = R + offset x h (dlm/geometry.py)"),
+        "multiplier_memory": F("bool", default=True,
+                               doc="apply the last constraint multiplier as a body force (dlm/constraint.py)"),
         "collision": {
             "model": F("str", default="thesis", choices=("thesis", "none")),
             "range_h": F("float", default=1.5, unit="h", positive=True),

@@ -8,6 +8,7 @@ Files are written atomically (temporary file + rename), so a killed run never le
 """
 from __future__ import annotations
 
+import io
 import json
 import os
 import subprocess
@@ -72,10 +73,9 @@ def write_particles(path, frames):
     else:
         df = pd.DataFrame({c: [] for c in PARTICLE_COLUMNS})
     df["id"] = df["id"].astype("int64")
-    path = Path(path)
-    tmp = path.with_name("." + path.name + ".tmp")
-    df.to_parquet(tmp, index=False)
-    os.replace(tmp, path)
+    buf = io.BytesIO()
+    df.to_parquet(buf, index=False)
+    atomic_write_bytes(path, buf.getvalue())
 
 
 def slug_metrics(X, U, W):

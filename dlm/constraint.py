@@ -1,0 +1,282 @@
+"""Rigid-body constraint step (thesis eqs 29-30) in closed form.
+
+With the L2 inner product and the viscous fraction gamma of this step set to zero, eq. 30 is a
+least-squares projection of the fluid velocity in each particle's footprint onto rigid motions,
+weighted by the fluid mass there and by the particle's excess mass/inertia:
+
+    minimise  sum_points rho_L phi h^3 |u - (U + w x r)|^2
+              + m_e |U - U_pred|^2 + I_e |w - w_pred|^2 ,   m_e = (rho_p - rho_L) V,
+                                                          I_e = (rho_p - rho_L)(8 pi/15) R^5
+
+over (U, w): a 6 x 6 linear system per particle.  Its first three rows read
+    (rho_L V_h + m_e) U + rho_L sum phi (w x r) h^3 = rho_L sum phi u h^3 + m_e U_pred
+i.e. the particle's momentum is the fluid momentum in its footprint plus the excess mass times the
+predicted velocity (design notes; the issue's formula with the discrete V_h).  The velocity is then
+set to  u <- (1 - phi) u + phi (U + w x r).  Using the discrete sums makes the total momentum of
+fluid + particles (rho_L sum u h^3 + sum m_e U) exactly conserved by the step, and angular
+momentum as well (as long as footprints do not overlap).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from .geometry import index_range, smoothed_indicator, sphere_inertia_per_density, sphere_volume
+
+
+@njit(cache=True, inline="always")
+def _row(c, rx, ry, rz, J):
+    """J = [e_c, r x e_c]: (U + w x r)_c = J . (U, w)."""
+    for q in range(6):
+        J[q] = 0.0
+    J[c] = 1.0
+    if c == 0:
+        J[4] = rz
+        J[5] = -ry
+    elif c == 1:
+        J[3] = -rz
+        J[5] = rx
+    else:
+        J[3] = ry
+        J[4] = -rx
+
+
+@njit(cache=True, parallel=True)
+def footprint_moments(u, X, R, w, h, n, walls, rho_l, A, b, Vh):
+    """Per particle: A = sum rho_L phi h^3 J J^T, b = sum rho_L phi h^3 u_c J, Vh[c] = sum phi h^3."""
+    h3 = h * h * h
+    for p in prange(X.shape[0]):
+        J = np.empty(6)
+        for q in range(6):
+            b[p, q] = 0.0
+            for s in range(6):
+                A[p, q, s] = 0.0
+        reach = R[p]
+        for c in range(3):
+            Vh[p, c] = 0.0
+            o0 = 0.0 if c == 0 else 0.5
+            o1 = 0.0 if c == 1 else 0.5
+            o2 = 0.0 if c == 2 else 0.5
+            lo0, hi0 = index_range(X[p, 0], reach, h, o0)
+            lo1, hi1 = index_range(X[p, 1], reach, h, o1)
+            lo2, hi2 = index_range(X[p, 2], reach, h, o2)
+            for i in range(lo0, hi0 + 1):
+                if walls[0] and (i < 0 or i >= n[0] or (c == 0 and i == 0)):
+                    continue
+                rx = (i + o0) * h - X[p, 0]
+                for j in range(lo1, hi1 + 1):
+                    if walls[1] and (j < 0 or j >= n[1] or (c == 1 and j == 0)):
+                        continue
+                    ry = (j + o1) * h - X[p, 1]
+                    for k in range(lo2, hi2 + 1):
+                        if walls[2] and (k < 0 or k >= n[2] or (c == 2 and k == 0)):
+                            continue
+                        rz = (k + o2) * h - X[p, 2]
+                        phi = smoothed_indicator(R[p] - math.sqrt(rx * rx + ry * ry + rz * rz), w)
+                        if phi == 0.0:
+                            continue
+                        wt = rho_l * phi * h3
+                        Vh[p, c] += phi * h3
+                        _row(c, rx, ry, rz, J)
+                        uc = u[c, i % n[0], j % n[1], k % n[2]]
+                        for q in range(6):
+                            if J[q] != 0.0:
+                                b[p, q] += wt * uc * J[q]
+                                for s in range(6):
+                                    A[p, q, s] += wt * J[q] * J[s]
+    return A, b, Vh
+
+
+@njit(cache=True, inline="always")
+def _point_ok(i, j, k, c, n, walls):
+    """Grid point of component c exists (inside the walls, not a wall face)."""
+    if walls[0] and (i < 0 or i >= n[0] or (c == 0 and i == 0)):
+        return False
+    if walls[1] and (j < 0 or j >= n[1] or (c == 1 and j == 0)):
+        return False
+    if walls[2] and (k < 0 or k >= n[2] or (c == 2 and k == 0)):
+        return False
+    return True
+
+
+@njit(cache=True)
+def apply_memory_force(u, Lam, lo, dt, n, walls):
+    """u += dt * Lam: each particle's multiplier of the previous step, held at fixed grid points."""
+    B = Lam.shape[2]
+    for p in range(Lam.shape[0]):
+        for c in range(3):
+            for bi in range(B):
+                i = lo[p, c, 0] + bi
+                for bj in range(B):
+                    j = lo[p, c, 1] + bj
+                    for bk in range(B):
+                        k = lo[p, c, 2] + bk
+                        lam = Lam[p, c, bi, bj, bk]
+                        if lam != 0.0 and _point_ok(i, j, k, c, n, walls):
+                            u[c, i % n[0], j % n[1], k % n[2]] += dt * lam
+    return u
+
+
+@njit(cache=True, parallel=True)
+def memory_charge(Lam, lo, X, h, n, walls, rho_l, FT):
+    """Force and torque (about X) that the stored multipliers exert on the fluid:
+    FT[p] = sum rho_L h^3 Lam_c J_c, with J_c = [e_c, r x e_c]."""
+    B = Lam.shape[2]
+    h3 = h * h * h
+    for p in prange(Lam.shape[0]):
+        J = np.empty(6)
+        for q in range(6):
+            FT[p, q] = 0.0
+        for c in range(3):
+            o0 = 0.0 if c == 0 else 0.5
+            o1 = 0.0 if c == 1 else 0.5
+            o2 = 0.0 if c == 2 else 0.5
+            for bi in range(B):
+                i = lo[p, c, 0] + bi
+                for bj in range(B):
+                    j = lo[p, c, 1] + bj
+                    for bk in range(B):
+                        k = lo[p, c, 2] + bk
+                        lam = Lam[p, c, bi, bj, bk]
+                        if lam == 0.0 or not _point_ok(i, j, k, c, n, walls):
+                            continue
+                        _row(c, (i + o0) * h - X[p, 0], (j + o1) * h - X[p, 1],
+                             (k + o2) * h - X[p, 2], J)
+                        for q in range(6):
+                            FT[p, q] += rho_l * h3 * lam * J[q]
+    return FT
+
+
+@njit(cache=True)
+def impose_rigid_motion(u, X, R, U, W, w, h, n, walls, Lam, lo, dt, memory):
+    """u <- (1 - phi) u + phi (U + W x r) in every footprint (particles in turn).  With
+    ``memory``, each particle's multiplier box is moved to its new footprint, cleared outside the
+    footprint, and incremented by this step's correction / dt."""
+    B = Lam.shape[2]
+    buf = np.zeros((B, B, B))
+    for p in range(X.shape[0]):
+        reach = R[p]
+        for c in range(3):
+            o0 = 0.0 if c == 0 else 0.5
+            o1 = 0.0 if c == 1 else 0.5
+            o2 = 0.0 if c == 2 else 0.5
+            lo0, hi0 = index_range(X[p, 0], reach, h, o0)
+            lo1, hi1 = index_range(X[p, 1], reach, h, o1)
+            lo2, hi2 = index_range(X[p, 2], reach, h, o2)
+            s0, s1, s2 = lo0 - lo[p, c, 0], lo1 - lo[p, c, 1], lo2 - lo[p, c, 2]
+            buf[:] = 0.0
+            for bi in range(min(B, hi0 - lo0 + 1)):
+                i = lo0 + bi
+                rx = (i + o0) * h - X[p, 0]
+                for bj in range(min(B, hi1 - lo1 + 1)):
+                    j = lo1 + bj
+                    ry = (j + o1) * h - X[p, 1]
+                    for bk in range(min(B, hi2 - lo2 + 1)):
+                        k = lo2 + bk
+                        if not _point_ok(i, j, k, c, n, walls):
+                            continue
+                        rz = (k + o2) * h - X[p, 2]
+                        phi = smoothed_indicator(R[p] - math.sqrt(rx * rx + ry * ry + rz * rz), w)
+                        if phi == 0.0:
+                            continue
+                        if c == 0:
+                            rigid = U[p, 0] + W[p, 1] * rz - W[p, 2] * ry
+                        elif c == 1:
+                            rigid = U[p, 1] + W[p, 2] * rx - W[p, 0] * rz
+                        else:
+                            rigid = U[p, 2] + W[p, 0] * ry - W[p, 1] * rx
+                        ii, jj, kk = i % n[0], j % n[1], k % n[2]
+                        delta = phi * (rigid - u[c, ii, jj, kk])
+                        u[c, ii, jj, kk] += delta
+                        if memory:
+                            old = 0.0
+                            oi, oj, ok = bi + s0, bj + s1, bk + s2
+                            if 0 <= oi < B and 0 <= oj < B and 0 <= ok < B:
+                                old = Lam[p, c, oi, oj, ok]
+                            buf[bi, bj, bk] = old + delta / dt
+            if memory:
+                Lam[p, c] = buf
+                lo[p, c, 0], lo[p, c, 1], lo[p, c, 2] = lo0, lo1, lo2
+    return u
+
+
+class RigidBodyConstraint:
+    """Closed-form constraint step for all particles (see module docstring).
+
+    ``memory`` (default on): each particle keeps the multiplier of its last constraint step
+    (lambda / rho_L, an acceleration field on the grid points of its footprint) and the next step
+    applies it to the fluid as a body force before the viscous and projection solves, charging
+    the particle the opposite force (like the "alpha coupling" of DLM/FD codes).  Without it the
+    fluid inside a fixed sphere is freed by every viscous step and the sphere leaks by about
+    sqrt(nu dt): a splitting error that for nu dt ~ h^2 costs tens of per cent of the drag.  With it,
+    a steady state satisfies the rigid constraint exactly, whatever dt.
+    """
+
+    def __init__(self, grid, radii, width_h, memory=True, offset_h=0.0):
+        self.grid = grid
+        self.R = np.ascontiguousarray(radii, dtype=float)
+        # footprint radius: the sphere's, moved out by offset_h cells (hydrodynamic radius)
+        self.Rf = self.R + float(offset_h) * grid.h
+        self.w = float(width_h) * grid.h
+        self.n = np.array(grid.n, dtype=np.int64)
+        self.walls = np.array(grid.walls)
+        self.memory = bool(memory)
+        N = len(self.R)
+        self.A = np.zeros((N, 6, 6))
+        self.b = np.zeros((N, 6))
+        self.FT = np.zeros((N, 6))
+        self.Vh = np.zeros((N, 3))
+        self.V = sphere_volume(self.R)
+        self.I_per_rho = sphere_inertia_per_density(self.R)
+        reach = self.Rf.max() if N else 0.0
+        B = int(math.ceil(2 * reach / grid.h)) + 3
+        self.Lam = np.zeros((N, 3, B, B, B))
+        self.lo = np.zeros((N, 3, 3), dtype=np.int64)
+
+    def apply_memory(self, u, dt):
+        """Body force of the stored multipliers (step 1 of the next cycle)."""
+        if self.memory and len(self.R):
+            apply_memory_force(u, self.Lam, self.lo, dt, self.n, self.walls)
+
+    def apply(self, u, X, U_pred, W_pred, rho_p, rho_l, free, U_set, dt):
+        """Returns (U, W, impulse): new particle velocities and the impulse (N, 3) the fluid gave
+        each particle in this step (for fixed/prescribed ones: minus the momentum they removed).
+        ``free`` marks particles that move freely; the others move with ``U_set`` and W = 0."""
+        N = len(self.R)
+        if N == 0:
+            return U_pred.copy(), W_pred.copy(), np.zeros((0, 3))
+        X = np.ascontiguousarray(X)
+        footprint_moments(u, X, self.Rf, self.w, self.grid.h, self.n, self.walls, rho_l,
+                          self.A, self.b, self.Vh)
+        if self.memory:
+            # what the stored multipliers gave the fluid this step, charged to the particles
+            memory_charge(self.Lam, self.lo, X, self.grid.h, self.n, self.walls, rho_l, self.FT)
+        m_e = (rho_p - rho_l) * self.V
+        I_e = (rho_p - rho_l) * self.I_per_rho
+        U = np.array(U_set, dtype=float, copy=True)
+        W = np.zeros((N, 3))
+        x = np.zeros((N, 6))
+        for p in range(N):
+            if free[p]:
+                M = self.A[p].copy()
+                rhs = self.b[p].copy()
+                M[[0, 1, 2], [0, 1, 2]] += m_e[p]
+                M[[3, 4, 5], [3, 4, 5]] += I_e[p]
+                rhs[:3] += m_e[p] * U_pred[p]
+                rhs[3:] += I_e[p] * W_pred[p]
+                if self.memory:
+                    rhs -= dt * self.FT[p]
+                x[p] = np.linalg.solve(M, rhs)
+                U[p], W[p] = x[p, :3], x[p, 3:]
+            else:
+                x[p, :3] = U[p]
+        # momentum the fluid in the footprint loses to the particle = (b - A x)[:3], minus what the
+        # stored multipliers took from the particle
+        impulse = self.b[:, :3] - np.einsum("pqs,ps->pq", self.A[:, :3, :], x)
+        if self.memory:
+            impulse -= dt * self.FT[:, :3]
+        impose_rigid_motion(u, X, self.Rf, U, W, self.w, self.grid.h, self.n, self.walls,
+                            self.Lam, self.lo, dt, self.memory)
+        return U, W, impulse

@@ -1,0 +1,231 @@
+"""Time integrator: one Marchuk-Yanenko cycle per step (thesis §4.6), on the MAC grid.
+
+Step n -> n+1 (dt adaptive from a CFL number):
+  1. advection + body force, explicit: u* = u^n - dt AB2[(u.grad)u] - dt grad(p_mean)/rho_L
+     (thesis eq. 28's advection; Adams-Bashforth 2 with variable step, centred fluxes)
+  2. viscous step, implicit (backward Euler), one fast direct Helmholtz solve per component
+     (eq. 27's viscous part, alpha + beta = 1, gamma = 0)
+  3. pressure projection, one fast direct Poisson solve: div u = 0 to round-off (eq. 27)
+  4. particle predictor with K collision sub-steps (eq. 29): U^{n+1/2}, X^{n+1/2}
+  5. rigid-body constraint in closed form at X^{n+1/2} (eq. 30 with the L2 inner product,
+     constraint.py): U^{n+1}, w^{n+1}, and u^{n+1} = U + w x r inside the particles
+  6. positions with K collision sub-steps (eq. 31): X^{n+1}
+The thesis orders its sub-problems Stokes -> advection -> constraint; we advect first so that the
+constraint acts right after the projection (design notes: a constraint placed before the
+projection gave an O(dt) splitting error of 10-48 % in the drag of a fixed sphere).
+The fluid's own weight is balanced by a hydrostatic pressure and not computed; gravity acts on the
+particles' excess mass in the predictor.  The mean pressure gradient acts as a body force
+everywhere, inside the particles too, so each particle feels -grad(p_mean) V_h through step 5.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import time
+from pathlib import Path
+
+import numpy as np
+
+from slugflow import runio
+from slugflow.case import flow_axis, particle_positions
+
+from . import operators as ops
+from .collisions import make_collision_model, predict, update_positions
+from .constraint import RigidBodyConstraint
+from .events import Forcing
+from .fastsolve import HelmholtzSolver, PoissonSolver
+from .geometry import indicator_field, sphere_volume
+from .grid import Grid
+
+SUBSTEPS = ("advection", "viscous", "projection", "predictor", "constraint", "positions")
+
+
+class SimulationError(RuntimeError):
+    """The run cannot go on (NaN, CFL violation, runaway overlap); the message names step and time."""
+
+
+def case_digest(case) -> str:
+    """Hash of the physics/numerics of a case (run-control keys excluded) for resume checks."""
+    c = {k: v for k, v in case.items() if k not in ("run", "description", "notes", "name")}
+    return hashlib.sha256(json.dumps(c, sort_keys=True).encode()).hexdigest()[:16]
+
+
+class Simulation:
+    def __init__(self, case, threads=None):
+        self.case = case
+        self.grid = Grid.from_case(case)
+        g = self.grid
+        nthreads = threads if threads is not None else case["dlm"]["threads"]
+        nthreads = nthreads or os.cpu_count() or 1
+        try:
+            import numba
+            numba.set_num_threads(min(nthreads, numba.config.NUMBA_NUM_THREADS))
+        except (ImportError, ValueError):
+            pass
+        self.workers = nthreads
+        self.walls = np.array(g.walls)
+        self.rho_l = case["fluid"]["density_g_cm3"]
+        self.forcing = Forcing(case)
+        self.helmholtz = [HelmholtzSolver(g, c, self.workers) for c in range(3)]
+        self.poisson = PoissonSolver(g, self.workers)
+        # fluid state and work arrays
+        self.u = g.zeros_velocity()
+        self.p = g.zeros()
+        self.N_adv = g.zeros_velocity()
+        self.N_old = g.zeros_velocity()
+        self.have_old = False
+        self.dt_old = 0.0
+        self.P = np.zeros(ops.padded_shape(g))
+        self.div = g.zeros()
+        # particles
+        X = particle_positions(case)
+        n_p = len(X)
+        self.X = X.copy()
+        self.R = np.full(n_p, case["particles"]["radius_cm"])
+        motion = case["particles"]["motion"]
+        self.free = np.full(n_p, motion == "free")
+        v_set = np.array(case["particles"]["prescribed_velocity_cm_s"]) if motion == "prescribed" \
+            else np.zeros(3)
+        self.U_set = np.tile(v_set, (n_p, 1))
+        self.U = self.U_set.copy() if motion != "free" else np.zeros((n_p, 3))
+        self.W = np.zeros((n_p, 3))
+        self.impulse = np.zeros((n_p, 3))
+        self.collisions = make_collision_model(case, g.h)
+        self.K = case["dlm"]["collision"]["substeps"]
+        self.constraint = RigidBodyConstraint(g, self.R, case["dlm"]["indicator_width_h"],
+                                              memory=case["dlm"]["multiplier_memory"],
+                                              offset_h=case["dlm"]["footprint_offset_h"])
+        self.t = 0.0
+        self.step_count = 0
+        self.timers = dict.fromkeys(SUBSTEPS, 0.0)
+        self.last_max_div = 0.0
+
+    # ------------------------------------------------------------------------------------------
+    def particle_masses(self):
+        V = sphere_volume(self.R)
+        rho_p = self.forcing.particle_density
+        m_e = (rho_p - self.rho_l) * V
+        # collisions act through the excess mass (eq. 29); for rho_p <= rho_L (verification only)
+        # fall back to the full mass so the sub-steps stay finite
+        m_pred = np.where(m_e > 0, m_e, rho_p * V)
+        return rho_p, m_pred
+
+    def time_step_limit(self):
+        """(dt, limiter): the CFL limit on fluid and particle speeds, capped by dt_max."""
+        d = self.case["dlm"]
+        umax = ops.max_abs(self.u)
+        if self.U.size:
+            umax = max(umax, float(np.max(np.abs(self.U))))
+        if not math.isfinite(umax):
+            raise SimulationError(f"non-finite velocity at step {self.step_count}, t = {self.t:.6g} s")
+        dt_cfl = d["cfl"] * self.grid.h / umax if umax > 0 else math.inf
+        if dt_cfl < d["dt_max_s"]:
+            return dt_cfl, "cfl"
+        return d["dt_max_s"], "dt_max"
+
+    def step(self, dt, measure_div=False):
+        """Advance by dt.  With measure_div, record max|div u| right after the projection."""
+        g, u, f = self.grid, self.u, self.forcing
+        tm = time.perf_counter
+        t0 = tm()
+        # 1. advection (AB2, variable step) and the mean-pressure-gradient body force
+        ops.pad_velocity(u, self.walls, self.P)
+        ops.advection_padded(self.P, self.walls, g.h, self.N_adv)
+        if self.have_old:
+            a_new, a_old = 1.0 + 0.5 * dt / self.dt_old, -0.5 * dt / self.dt_old
+        else:
+            a_new, a_old = 1.0, 0.0
+        body = -f.grad_p / self.rho_l
+        ops.explicit_update(u, self.N_adv, self.N_old, a_new, a_old, dt, body, self.walls)
+        self.constraint.apply_memory(u, dt)
+        self.N_adv, self.N_old = self.N_old, self.N_adv
+        self.have_old, self.dt_old = True, dt
+        t1 = tm()
+        # 2. implicit viscous step
+        nu = f.viscosity / self.rho_l
+        for c in range(3):
+            self.helmholtz[c].solve(u[c], nu * dt, out=u[c])
+        t2 = tm()
+        # 3. projection: L phi = div u*, u -= grad phi, p = rho phi / dt
+        ops.divergence(u, self.walls, g.h, self.div)
+        self.poisson.solve(self.div, out=self.p)
+        ops.subtract_gradient(u, self.p, self.walls, g.h, 1.0)
+        self.p *= self.rho_l / dt
+        if measure_div:
+            ops.divergence(u, self.walls, g.h, self.div)
+            self.last_max_div = float(ops.max_abs(self.div))
+        t3 = tm()
+        # 4.-6. particles
+        if len(self.X):
+            rho_p, m_pred = self.particle_masses()
+            grav = f.gravity
+            U_half, X_half = predict(self.collisions, self.X, self.U, self.R, grav, m_pred, dt,
+                                     self.K, self.free)
+            t4 = tm()
+            U_new, W_new, self.impulse = self.constraint.apply(
+                u, X_half, U_half, self.W, rho_p, self.rho_l, self.free, self.U_set, dt)
+            t5 = tm()
+            X_new = update_positions(self.collisions, self.X, self.U, U_new, self.R, m_pred, dt,
+                                     self.K, self.free)
+            X_new[~self.free] = self.X[~self.free] + dt * self.U_set[~self.free]
+            self.X, self.U, self.W = X_new, U_new, W_new
+        else:
+            t4 = t5 = tm()
+        t6 = tm()
+        for name, a, b in zip(SUBSTEPS, (t0, t1, t2, t3, t4, t5), (t1, t2, t3, t4, t5, t6)):
+            self.timers[name] += b - a
+        self.t += dt
+        self.step_count += 1
+
+    # ------------------------------------------------------------------------------------------
+    def fluid_flux(self):
+        """Volume flux (cm^3/s) through a section normal to the flow axis."""
+        a = flow_axis(self.case)
+        return float(self.u[a].sum() * self.grid.h ** 3 / self.grid.size[a])
+
+    def min_gap(self):
+        return float(self.collisions.min_gap(self.X, self.R)) if len(self.X) else math.inf
+
+    def slug_row(self, dt, max_div):
+        com, vel, om = runio.slug_metrics(self.X, self.U, self.W)
+        return [self.t, *com, *vel, *om, self.min_gap(), self.fluid_flux(), max_div, dt]
+
+    def particle_frame(self):
+        n = len(self.X)
+        return {"t_s": np.full(n, self.t), "id": np.arange(n),
+                "x_cm": self.X[:, 0].copy(), "y_cm": self.X[:, 1].copy(), "z_cm": self.X[:, 2].copy(),
+                "vx_cm_s": self.U[:, 0].copy(), "vy_cm_s": self.U[:, 1].copy(),
+                "vz_cm_s": self.U[:, 2].copy(),
+                "wx_1_s": self.W[:, 0].copy(), "wy_1_s": self.W[:, 1].copy(),
+                "wz_1_s": self.W[:, 2].copy(),
+                "radius_cm": self.R.copy(), "density_g_cm3": np.full(n, self.forcing.particle_density)}
+
+    def indicator(self):
+        out = self.grid.zeros()
+        if len(self.X):
+            indicator_field(self.X, self.constraint.Rf, self.constraint.w, self.grid.h,
+                            np.array(self.grid.n, dtype=np.int64), self.walls, out)
+        return out
+
+    # ------------------------------------------------------------------------------------------
+    def state(self):
+        return {"u": self.u, "p": self.p, "N_old": self.N_old, "have_old": self.have_old,
+                "dt_old": self.dt_old, "X": self.X, "U": self.U, "W": self.W, "t": self.t,
+                "step": self.step_count, "forcing": self.forcing.state(),
+                "timers": dict(self.timers), "Lam": self.constraint.Lam, "lo": self.constraint.lo}
+
+    def restore(self, s):
+        self.u[...] = s["u"]
+        self.p[...] = s["p"]
+        self.N_old[...] = s["N_old"]
+        self.have_old = bool(s["have_old"])
+        self.dt_old = float(s["dt_old"])
+        self.X, self.U, self.W = (np.array(s[k], dtype=float) for k in ("X", "U", "W"))
+        self.t = float(s["t"])
+        self.step_count = int(s["step"])
+        self.forcing.restore(s["forcing"])
+        self.timers.update(s["timers"])
+        self.constraint.Lam[...] = s["Lam"]
+        self.constraint.lo[...] = s["lo"]
