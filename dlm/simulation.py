@@ -9,7 +9,10 @@ Step n -> n+1 (dt adaptive from a CFL number):
   4. particle predictor with K collision sub-steps (eq. 29): U^{n+1/2}, X^{n+1/2}
   5. rigid-body constraint in closed form at X^{n+1/2} (eq. 30 with the L2 inner product,
      constraint.py): U^{n+1}, w^{n+1}, and u^{n+1} = U + w x r inside the particles
-  6. positions with K collision sub-steps (eq. 31): X^{n+1}
+  6. positions: X^{n+1} = X^n + dt (U^n + U^{n+1})/2.  The thesis's eq. 31 (option 'thesis') adds
+     F' dt^2 / (2 m_e) on top, although U^{n+1} already carries the collision impulse: a sphere
+     resting on a wall then has X fixed but U = -F' dt/(2 m_e) != 0 (-0.18 cm/s measured for
+     rho_p = 1.1, dt = 5e-4 s), which drives a spurious steady flow through the constraint.
 The thesis orders its sub-problems Stokes -> advection -> constraint; we advect first so that the
 constraint acts right after the projection (design notes: a constraint placed before the
 projection gave an O(dt) splitting error of 10-48 % in the drag of a fixed sphere).
@@ -94,6 +97,7 @@ class Simulation:
         self.impulse = np.zeros((n_p, 3))
         self.collisions = make_collision_model(case, g.h)
         self.K = case["dlm"]["collision"]["substeps"]
+        self.position_update = case["dlm"]["collision"]["position_update"]
         self.constraint = RigidBodyConstraint(g, self.R, case["dlm"]["indicator_width_h"],
                                               memory=case["dlm"]["multiplier_memory"],
                                               offset_h=case["dlm"]["footprint_offset_h"])
@@ -167,8 +171,11 @@ class Simulation:
             U_new, W_new, self.impulse = self.constraint.apply(
                 u, X_half, U_half, self.W, rho_p, self.rho_l, self.free, self.U_set, dt)
             t5 = tm()
-            X_new = update_positions(self.collisions, self.X, self.U, U_new, self.R, m_pred, dt,
-                                     self.K, self.free)
+            if self.position_update == "thesis":
+                X_new = update_positions(self.collisions, self.X, self.U, U_new, self.R, m_pred, dt,
+                                         self.K, self.free)
+            else:
+                X_new = self.X + 0.5 * dt * (self.U + U_new)
             X_new[~self.free] = self.X[~self.free] + dt * self.U_set[~self.free]
             self.X, self.U, self.W = X_new, U_new, W_new
         else:

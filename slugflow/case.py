@@ -111,6 +111,9 @@ SCHEMA = {
             "eps_w": F("float", default=1.0e-5, unit="cm^3/dyn", positive=True),
             "eps_p": F("float", default=2.0e-5, unit="cm^3/dyn", positive=True),
             "substeps": F("int", default=20, unit="-", positive=True),
+            # 'trapezoid': X^{n+1} = X^n + dt (U^n + U^{n+1})/2; 'thesis': eq. 31 as printed, which
+            # adds the collision displacement a second time (dlm/simulation.py explains)
+            "position_update": F("str", default="trapezoid", choices=("trapezoid", "thesis")),
         },
         "checkpoint_every_steps": F("int", default=500, unit="steps", positive=True),
         "threads": F("int", default=0, unit="-", nonneg=True, doc="0 = all cores"),
