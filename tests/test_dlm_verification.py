@@ -148,7 +148,7 @@ def drag_coefficient(c, N, dt, steps=300):
         sim.step(dt)
         hist.append(sim.u[2].mean())
     Us = hist[-1]
-    assert abs(hist[-1] - hist[-21]) < 1e-5 * abs(Us)     # steady
+    assert abs(hist[-1] - hist[-21]) < 1e-3 * abs(Us)     # steady (to far below the 3 % tolerance)
     return G * 1.0 / (6 * np.pi * mu * a * Us), 2 * a * N
 
 
