@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.fft as sfft
+from numba import njit, prange
 
 # kinds of 1-D operator
 PERIODIC, NEUMANN_CENTRE, DIRICHLET_CENTRE, DIRICHLET_FACE = range(4)
@@ -108,21 +109,28 @@ class LaplaceTransform:
         return out
 
 
+@njit(cache=True, parallel=True)
+def _divide_modes(g, lam, c):
+    """g /= (1 - c lam) in place (one pass; dt, hence c, changes every step)."""
+    gf = g.reshape(-1)
+    lf = lam.reshape(-1)
+    for i in prange(gf.size):
+        gf[i] = gf[i] / (1.0 - c * lf[i])
+
+
 class HelmholtzSolver:
     """Solves (I - c L) u = f for one velocity component (implicit viscous step, thesis eq. 27/28
     with the viscous operator treated by backward Euler), c = nu * dt."""
 
     def __init__(self, grid, comp, workers=1):
         self.tr = LaplaceTransform(grid, comp, workers)
-        self._c = None
-        self._inv = None
+        self.tr.lam = np.ascontiguousarray(np.broadcast_to(self.tr.lam, self.tr.lam.shape))
 
     def solve(self, f, c, out=None):
-        if c != self._c:
-            self._inv = 1.0 / (1.0 - c * self.tr.lam)
-            self._c = c
         g = self.tr.forward(f)
-        g *= self._inv
+        if not g.flags.c_contiguous:
+            g = np.ascontiguousarray(g)
+        _divide_modes(g, self.tr.lam, float(c))
         return self.tr.inverse(g, f if out is None else out)
 
 

@@ -1,0 +1,27 @@
+# Two commands do everything (README.md):  make figures   and   make test
+.PHONY: setup setup-python figures smoke test test-fast bench lint
+SNAKE := .venv/bin/snakemake
+
+setup:                 ## Python env + CFD-DEM build (Debian packages, OpenFOAM app)
+	bash scripts/setup.sh
+
+setup-python:
+	bash scripts/setup.sh --python-only
+
+figures: setup         ## full profile: every case, every figure, summary + claims tables
+	$(SNAKE) --cores 2
+
+smoke: setup           ## the small smoke profile of the whole workflow (results/smoke)
+	$(SNAKE) --cores 2 --config profile=smoke
+
+test: setup            ## the whole test suite (incl. slow verification and the smoke workflow)
+	.venv/bin/python -m pytest -ra
+
+test-fast: setup-python
+	.venv/bin/python -m pytest -ra -m "not slow and not cfddem and not workflow"
+
+bench: setup-python    ## DLM/FD step vs bare fast solves on case A's production grid
+	.venv/bin/python bench/dlm_bench.py
+
+lint:
+	$(SNAKE) --lint
