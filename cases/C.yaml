@@ -27,7 +27,7 @@ notes:
     $\varepsilon_p = 2\varepsilon_w$" (eqs 12-13); units not stated, taken as CGS (dlm.collision
     defaults eps_w = 1e-5, eps_p = 2e-5 cm^3/dyn, range 1.5 h = 0.0375 cm at h = R/4).
   - >-
-    Run length: Fig. 5.6 shows "$t = 0.54875$ sec."; we run to 0.8 s (about 0.4 s after the event).
+    Run length: Fig. 5.6 shows "$t = 0.54875$ sec."; we run to 0.6 s (0.2 s after the event: at G = 400 the CFL time step is about 6e-5 s, so 0.6 s costs ~10^4 steps at h = R/4).
 domain:
   size_cm: [1.8, 0.8, 3.6]
   boundaries: [wall, periodic, periodic]
@@ -46,7 +46,7 @@ particles:
     spacing_cm: [0.28, 0.26666666666666666, 0.28]
     first_center_cm: [0.14, 0.13333333333333333, 0.58]
 run:
-  end_time_s: 0.8
+  end_time_s: 0.6
   output_interval_s: 0.005
   field_output_interval_s: 0.1
   snapshot_times_s: [0.0, 0.402, 0.54875]

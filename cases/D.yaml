@@ -32,8 +32,8 @@ notes:
     defaults eps_w = 1e-5, eps_p = 2e-5 cm^3/dyn, range 1.5 h = 0.0375 cm at h = R/4).
   - >-
     Run length: no snapshot time is printed for case D, only that "the velocity of the slug decreases
-    quickly in the z-direction as the pressure gradient is reduced suddenly"; we run to 0.8 s (about 0.4
-    s after the switch).
+    quickly in the z-direction as the pressure gradient is reduced suddenly"; we run to 0.6 s (about 0.2
+    s after the switch; at G = 400 the CFL time step is about 6e-5 s at h = R/4).
 domain:
   size_cm: [1.8, 0.8, 3.6]
   boundaries: [wall, periodic, periodic]
@@ -52,10 +52,10 @@ particles:
     spacing_cm: [0.28, 0.26666666666666666, 0.28]
     first_center_cm: [0.14, 0.13333333333333333, 0.58]
 run:
-  end_time_s: 0.8
+  end_time_s: 0.6
   output_interval_s: 0.005
   field_output_interval_s: 0.1
-  snapshot_times_s: [0.0, 0.402, 0.8]
+  snapshot_times_s: [0.0, 0.402, 0.6]
 events:
   - time_s: 0.402
     set:

@@ -44,7 +44,11 @@ def test_case_parses_with_thesis_constants(name):
     assert case["particles"]["radius_cm"] == 0.1
     assert wall_height(case) == 1.8
     assert case["forcing"]["gravity_cm_s2"] == [-981.0, 0.0, 0.0]
-    assert 0.8 <= case["run"]["end_time_s"] <= 1.0
+    # the thesis's figures go to about 0.8-1 s; C and D (G = 400, CFL step ~6e-5 s) stop at 0.6 s,
+    # past the last time the thesis shows for them (0.549 s) and 0.2 s after their event
+    lo = 0.6 if name in ("C", "D") else 0.8
+    assert lo <= case["run"]["end_time_s"] <= 1.0
+    assert all(ev["time_s"] + 0.15 <= case["run"]["end_time_s"] for ev in case["events"])
     assert all(0 <= t <= case["run"]["end_time_s"] for t in case["run"]["snapshot_times_s"])
     assert len(particle_positions(case)) == 72
 
