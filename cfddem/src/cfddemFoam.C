@@ -193,8 +193,10 @@ int main(int argc, char *argv[])
     const label M = quad.size();
 
     ParticleState P;
-    std::vector<label> qCell(size_t(nP)*M, -1);   // local cell of each quadrature point
-    std::vector<double> qWeight(nP, 0.0);           // 1 / (number of points in the domain)
+    // footprint of each particle: M quadrature points x 8 cloud-in-cell cells, with weights
+    const label F = 8*M;
+    std::vector<label> qCell(size_t(nP)*F, -1);   // local cell, -1 if elsewhere
+    std::vector<double> qWeight(size_t(nP)*F, 0.0); // normalised: sum over all ranks = 1
     std::vector<double> betaP(nP, 0.0);
     std::vector<double> force(3*size_t(nP), 0.0);
     std::vector<double> dragForce(3*size_t(nP), 0.0);
@@ -209,32 +211,39 @@ int main(int argc, char *argv[])
     // locate quadrature points, void fraction (raw + smoothed)
     auto computeVoidFraction = [&]()
     {
-        std::vector<double> count(nP, 0.0);
+        std::vector<double> total(nP, 0.0);
         for (label ip = 0; ip < nP; ++ip)
         {
             const vector xc(P.x[3*ip], P.x[3*ip + 1], P.x[3*ip + 2]);
             for (label q = 0; q < M; ++q)
             {
-                const label c = lookup.cell(xc + P.radius[ip]*quad[q]);
-                qCell[ip*M + q] = c;
-                if (c >= 0) count[ip] += 1;
+                label* cells = &qCell[size_t(ip)*F + 8*q];
+                scalar* w = &qWeight[size_t(ip)*F + 8*q];
+                if (!lookup.cic(xc + P.radius[ip]*quad[q], cells, w))
+                {
+                    for (label k = 0; k < 8; ++k) { cells[k] = -1; w[k] = 0; }
+                }
+                for (label k = 0; k < 8; ++k)
+                {
+                    if (cells[k] >= 0) total[ip] += w[k];
+                }
             }
         }
-        allreduce(count);
+        allreduce(total);
         scalarField solid(mesh.nCells(), 0.0);
         for (label ip = 0; ip < nP; ++ip)
         {
-            if (count[ip] < 1)
+            if (total[ip] <= 0)
             {
                 FatalErrorInFunction << "particle id " << ip + 1 << " is outside the fluid mesh"
                     << exit(FatalError);
             }
-            qWeight[ip] = 1.0/count[ip];
             const scalar Vp = 4.0/3.0*M_PI*pow3(P.radius[ip]);
-            for (label q = 0; q < M; ++q)
+            for (label k = 0; k < F; ++k)
             {
-                const label c = qCell[ip*M + q];
-                if (c >= 0) solid[c] += qWeight[ip]*Vp;
+                const size_t j = size_t(ip)*F + k;
+                qWeight[j] /= total[ip];
+                if (qCell[j] >= 0) solid[qCell[j]] += qWeight[j]*Vp;
             }
         }
         epsRaw.primitiveFieldRef() = 1.0 - solid/mesh.V().field();
@@ -260,11 +269,11 @@ int main(int argc, char *argv[])
         uP.assign(3*nP, 0.0); gradpP.assign(3*nP, 0.0); epsP.assign(nP, 0.0);
         for (label ip = 0; ip < nP; ++ip)
         {
-            for (label q = 0; q < M; ++q)
+            for (label q = 0; q < F; ++q)
             {
-                const label c = qCell[ip*M + q];
+                const label c = qCell[size_t(ip)*F + q];
                 if (c < 0) continue;
-                const scalar w = qWeight[ip];
+                const scalar w = qWeight[size_t(ip)*F + q];
                 for (direction k = 0; k < 3; ++k)
                 {
                     uP[3*ip + k] += w*U[c][k];
@@ -289,12 +298,13 @@ int main(int argc, char *argv[])
             vector slip(uP[3*ip] - P.v[3*ip], uP[3*ip + 1] - P.v[3*ip + 1], uP[3*ip + 2] - P.v[3*ip + 2]);
             betaP[ip] = beta(dragLaw, 2*P.radius[ip], epsP[ip], mag(slip), rhoF, mu);
             const vector vp(P.v[3*ip], P.v[3*ip + 1], P.v[3*ip + 2]);
-            for (label q = 0; q < M; ++q)
+            for (label q = 0; q < F; ++q)
             {
-                const label c = qCell[ip*M + q];
+                const label c = qCell[size_t(ip)*F + q];
                 if (c < 0) continue;
-                kSum[c] += qWeight[ip]*betaP[ip];
-                kvSum[c] += qWeight[ip]*betaP[ip]*vp;
+                const scalar w = qWeight[size_t(ip)*F + q];
+                kSum[c] += w*betaP[ip];
+                kvSum[c] += w*betaP[ip]*vp;
             }
         }
         Ksl.primitiveFieldRef() = kSum/mesh.V().field();
@@ -367,12 +377,12 @@ int main(int argc, char *argv[])
                       "pforce_sum_x,pforce_sum_y,pforce_sum_z";
         forAll(mesh.boundary(), patchi)
         {
-            if (!mesh.boundary()[patchi].coupled() && mesh.boundary()[patchi].size() > 0)
+            if (!mesh.boundary()[patchi].coupled())
                 fluidOut() << ",p_mean_Pa_" << mesh.boundary()[patchi].name();
         }
         forAll(mesh.boundary(), patchi)
         {
-            if (!mesh.boundary()[patchi].coupled() && mesh.boundary()[patchi].size() > 0)
+            if (!mesh.boundary()[patchi].coupled())
                 fluidOut() << ",p_integral_Pa_s_" << mesh.boundary()[patchi].name();
         }
         fluidOut() << nl;
@@ -386,7 +396,7 @@ int main(int argc, char *argv[])
         forAll(mesh.boundary(), patchi)
         {
             const fvPatch& pp = mesh.boundary()[patchi];
-            if (pp.coupled() || pp.size() == 0) continue;
+            if (pp.coupled()) continue;   // same list on every rank (sizes may be 0)
             out.append(rhoF*gSum(p.boundaryField()[patchi]*pp.magSf())/gSum(pp.magSf()));
         }
         return out;
@@ -425,11 +435,13 @@ int main(int argc, char *argv[])
         const vector sourceSum = gSum(Ksl.primitiveField()*(Us.primitiveField() - U.primitiveField())
                                       *mesh.V().field());
         const List<scalar> pMeans(patchPressures());
+        const scalar epsLo = gMin(voidfraction.primitiveField());   // collectives: all ranks
+        const scalar epsHi = gMax(voidfraction.primitiveField());
         if (Pstream::master())
         {
             OFstream& o = fluidOut();
             o << t << ',' << runTime.deltaTValue() << ',' << flux << ',' << maxDiv << ','
-              << gMin(voidfraction.primitiveField()) << ',' << gMax(voidfraction.primitiveField());
+              << epsLo << ',' << epsHi;
             for (direction k = 0; k < 3; ++k) o << ',' << dragSum[k];
             for (direction k = 0; k < 3; ++k) o << ',' << sourceSum[k];
             for (direction k = 0; k < 3; ++k) o << ',' << pforceSum[k];

@@ -1,10 +1,10 @@
 // particleCoupling.H -- the Euler-Lagrange exchange operators of cfddemFoam.
 //
 // Each sphere is represented by M quadrature points filling it (cell centres of a k x k x k
-// lattice over its bounding cube that lie inside the sphere), each carrying the volume V_p / M'
-// where M' is the number of those points inside the fluid domain (points beyond a wall are
-// dropped and the rest renormalised, so every sphere contributes exactly V_p).  The same weights
-// w = 1/M' are used
+// lattice over its bounding cube that lie inside the sphere), each spread over the 8 nearest
+// cell centres with cloud-in-cell weights; the weights of a sphere are normalised to sum to 1
+// over the cells found (all ranks together), so every sphere contributes exactly V_p.  The same
+// weights w are used
 //   * to distribute the particle volume over the cells it overlaps (raw void fraction),
 //   * to distribute the drag coefficient and particle momentum (Ksl, Us),
 //   * to interpolate fluid velocity, void fraction and pressure gradient to the particle,
@@ -77,6 +77,57 @@ public:
             g[k] = std::min(label(s), n_[k] - 1);
         }
         return table_[g[0] + n_.x()*(g[1] + n_.y()*g[2])];
+    }
+
+    // Cloud-in-cell (trilinear) weights of point p over the 8 nearest cell centres, so a
+    // particle's footprint changes continuously as it moves (a sharp cell assignment makes the
+    // void fraction jump when a point crosses a face, and d(eps)/dt then kicks the pressure).
+    // Wall axes: weights beyond the first/last cell centre are folded onto that cell.
+    // Periodic axes wrap.  Cells on other ranks get -1.  Returns false if p is outside the box.
+    bool cic(const vector& p, label cells[8], scalar weights[8]) const
+    {
+        label i0[3], i1[3];
+        scalar f[3];
+        for (direction k = 0; k < 3; ++k)
+        {
+            scalar s = (p[k] - lo_[k])/h_[k];
+            if (periodic_[k])
+            {
+                s -= n_[k]*std::floor(s/n_[k]);
+            }
+            else if (s < 0 || s > n_[k])
+            {
+                return false;
+            }
+            s -= 0.5;                       // relative to cell centres
+            const label a = label(std::floor(s));
+            f[k] = s - a;
+            i0[k] = a;
+            i1[k] = a + 1;
+            if (periodic_[k])
+            {
+                i0[k] = (i0[k] + n_[k]) % n_[k];
+                i1[k] = i1[k] % n_[k];
+            }
+            else
+            {
+                i0[k] = std::max(label(0), std::min(i0[k], n_[k] - 1));
+                i1[k] = std::max(label(0), std::min(i1[k], n_[k] - 1));
+            }
+        }
+        label c = 0;
+        for (label a = 0; a < 2; ++a)
+            for (label b = 0; b < 2; ++b)
+                for (label e = 0; e < 2; ++e)
+                {
+                    const label gx = a ? i1[0] : i0[0];
+                    const label gy = b ? i1[1] : i0[1];
+                    const label gz = e ? i1[2] : i0[2];
+                    weights[c] = (a ? f[0] : 1 - f[0])*(b ? f[1] : 1 - f[1])*(e ? f[2] : 1 - f[2]);
+                    cells[c] = table_[gx + n_.x()*(gy + n_.y()*gz)];
+                    ++c;
+                }
+        return true;
     }
 
     scalar cellVolume() const { return h_[0]*h_[1]*h_[2]; }
