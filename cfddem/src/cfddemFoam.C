@@ -563,13 +563,14 @@ int main(int argc, char *argv[])
     }
 
     const double tTotal = wallclock() - tStart;
+    const label nCellsTotal = returnReduce(mesh.nCells(), sumOp<label>());   // all ranks
     if (Pstream::master())
     {
         OFstream t(outDir/"timings.json");
         t << "{\"wall_s\": " << tTotal << ", \"cfd_s\": " << tCfd << ", \"dem_s\": " << tDem
           << ", \"coupling_s\": " << tCouple << ", \"steps\": " << step
           << ", \"dem_steps\": " << step*couplingInterval << ", \"particles\": " << nP
-          << ", \"cells\": " << returnReduce(mesh.nCells(), sumOp<label>())
+          << ", \"cells\": " << nCellsTotal
           << ", \"ranks\": " << Pstream::nProcs() << "}" << nl;
     }
     Info<< "End: wall " << tTotal << " s (CFD " << tCfd << ", DEM " << tDem << ", coupling "
