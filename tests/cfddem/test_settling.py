@@ -4,7 +4,7 @@ velocity of its drag law, obtained independently by integrating the particle ODE
 with the drag law re-implemented here from the papers (Di Felice 1994; Beetstra et al. 2007) at
 the void fraction the solver sees at the particle (0.993 here; Beetstra's drag is sensitive to it).
 
-The unresolved coupling lets the sphere drag the fluid of its own cells along (u_f@p ~ 1.5 cm/s
+The unresolved coupling lets the sphere drag the fluid of its own cells along (u_f@p ~ 1.0 cm/s
 here, cells of 2 d): the known self-induced-velocity error of coarse CFD-DEM for an isolated
 particle, which keeps growing as that disturbance diffuses.  So the ODE is driven by the fluid
 velocity and void fraction that the solver has at the particle, and must reproduce the simulated
