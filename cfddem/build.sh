@@ -19,7 +19,7 @@ OF_VERSION=1912.200626
 OF_TOP="openfoam-OpenFOAM-v${OF_VERSION}"
 SRC_CACHE="$BUILD/src-cache"
 OF_SRC="$BUILD/openfoam-src"          # extracted subset of the OpenFOAM source tree
-PKGS=(openfoam liggghts libliggghts-dev libopenmpi-dev)
+PKGS=(openfoam liggghts libliggghts-dev libopenmpi-dev openmpi-bin g++ pkg-config)
 log() { echo "[cfddem/build] $*"; }
 die() { echo "[cfddem/build] ERROR: $*" >&2; rm -f "$BUILD/BUILD_OK"; exit 1; }
 
