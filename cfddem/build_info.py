@@ -13,7 +13,7 @@ OPENFOAM_ENV = {"WM_PROJECT_DIR": "/usr/share/openfoam", "WM_PROJECT": "OpenFOAM
 def missing_reason() -> str | None:
     """None if the solver is built, else a one-line reason."""
     if not STAMP.exists() or not SOLVER.exists():
-        return f"cfddem solver not built ({SOLVER} missing): run `bash cfddem/build.sh`"
+        return f"cfddem solver not built ({SOLVER} or {STAMP.name} missing): run `bash cfddem/build.sh`"
     for tool in ("/usr/bin/blockMesh",):
         if not Path(tool).exists():
             return f"{tool} missing: install the Debian package openfoam (bash cfddem/build.sh does)"
