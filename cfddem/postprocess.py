@@ -35,8 +35,9 @@ def min_gap_cm(X, R, L, boundaries):
     return min(gaps)
 
 
-def convert(series_dir, out_dir, case):
-    """Write slug.csv and particles.parquet in out_dir; return the fluid series (DataFrame, SI)."""
+def convert(series_dir, out_dir, case, write_slug=True):
+    """Write particles.parquet (and slug.csv unless write_slug is False) in out_dir; return the
+    fluid series (DataFrame, SI) and the slug rows."""
     parts = pd.read_csv(f"{series_dir}/particles.csv")
     fluid = pd.read_csv(f"{series_dir}/fluid.csv")
     L = np.array(case["domain"]["size_cm"])
@@ -70,5 +71,6 @@ def convert(series_dir, out_dir, case):
                            "wx_1_s": W[:, 0], "wy_1_s": W[:, 1], "wz_1_s": W[:, 2],
                            "radius_cm": R, "density_g_cm3": rho})
     runio.write_particles(f"{out_dir}/particles.parquet", frames)
-    runio.write_slug_csv(f"{out_dir}/slug.csv", rows)
-    return fluid
+    if write_slug:
+        runio.write_slug_csv(f"{out_dir}/slug.csv", rows)
+    return fluid, rows

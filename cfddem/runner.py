@@ -96,7 +96,7 @@ def run(case, out_dir, n_procs=1, overrides=(), case_file=None, quiet=False, inf
     else:
         _tool([str(build_info.SOLVER)], case_dir, "log.cfddemFoam", quiet=quiet, progress=True)
     t_solve = time.time() - t1
-    fluid = postprocess.convert(case_dir / "series", out, case)
+    fluid, slug_rows = postprocess.convert(case_dir / "series", out, case, write_slug=False)
     timings = json.loads((case_dir / "series/timings.json").read_text())
     info = {
         "simulator": "cfddem",
@@ -120,6 +120,7 @@ def run(case, out_dir, n_procs=1, overrides=(), case_file=None, quiet=False, inf
         "exchange_check": _exchange_check(fluid),
     }
     runio.write_run_json(out / "run.json", info)
+    runio.write_slug_csv(out / "slug.csv", slug_rows)     # last: the file that marks a run done
     if not quiet:
         print(f"[cfddem] done in {info['wall_time_s']:.1f} s (CFD {timings['cfd_s']:.1f} s, "
               f"DEM {timings['dem_s']:.1f} s, coupling {timings['coupling_s']:.1f} s) -> {out}",
