@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from conftest import make_case, run_case
+from cfddem_helpers import make_case, run_case
 
 pytestmark = pytest.mark.cfddem
 

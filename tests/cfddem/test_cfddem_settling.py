@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from conftest import make_case, run_case
+from cfddem_helpers import make_case, run_case
 
 pytestmark = pytest.mark.cfddem
 
