@@ -101,12 +101,13 @@ def _point_ok(i, j, k, c, n, walls):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def apply_memory_force(u, Lam, lo, dt, n, walls):
-    """u += dt * Lam: each particle's multiplier of the previous step, held at fixed grid points."""
+    """u += dt * Lam: each particle's multiplier of the previous step, held at fixed grid points.
+    Parallel over the three components (each writes only its own array)."""
     B = Lam.shape[2]
-    for p in range(Lam.shape[0]):
-        for c in range(3):
+    for c in prange(3):
+        for p in range(Lam.shape[0]):
             for bi in range(B):
                 i = lo[p, c, 0] + bi
                 for bj in range(B):
@@ -149,16 +150,17 @@ def memory_charge(Lam, lo, X, h, n, walls, rho_l, FT):
     return FT
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def impose_rigid_motion(u, X, R, U, W, w, h, n, walls, Lam, lo, dt, memory):
-    """u <- (1 - phi) u + phi (U + W x r) in every footprint (particles in turn).  With
-    ``memory``, each particle's multiplier box is moved to its new footprint, cleared outside the
-    footprint, and incremented by this step's correction / dt."""
+    """u <- (1 - phi) u + phi (U + W x r) in every footprint (particles in turn, so overlapping
+    footprints see each other's update).  With ``memory``, each particle's multiplier box is moved
+    to its new footprint, cleared outside it, and incremented by this step's correction / dt.
+    Parallel over the three components (each writes only its own arrays)."""
     B = Lam.shape[2]
-    buf = np.zeros((B, B, B))
-    for p in range(X.shape[0]):
-        reach = R[p]
-        for c in range(3):
+    for c in prange(3):
+        buf = np.zeros((B, B, B))
+        for p in range(X.shape[0]):
+            reach = R[p]
             o0 = 0.0 if c == 0 else 0.5
             o1 = 0.0 if c == 1 else 0.5
             o2 = 0.0 if c == 2 else 0.5
@@ -200,6 +202,37 @@ def impose_rigid_motion(u, X, R, U, W, w, h, n, walls, Lam, lo, dt, memory):
                 Lam[p, c] = buf
                 lo[p, c, 0], lo[p, c, 1], lo[p, c, 2] = lo0, lo1, lo2
     return u
+
+
+@njit(cache=True)
+def solve_rigid_velocities(A, b, FT, m_e, I_e, U_pred, W_pred, free, U_set, dt, memory, U, W, x):
+    """Per particle: (A + diag(m_e, I_e)) x = b + (m_e U_pred, I_e W_pred) - dt FT  (free ones);
+    non-free ones keep U = U_set, W = 0."""
+    M = np.empty((6, 6))
+    rhs = np.empty(6)
+    for p in range(A.shape[0]):
+        if not free[p]:
+            for q in range(3):
+                U[p, q] = U_set[p, q]
+                W[p, q] = 0.0
+                x[p, q] = U_set[p, q]
+                x[p, q + 3] = 0.0
+            continue
+        for q in range(6):
+            rhs[q] = b[p, q] - (dt * FT[p, q] if memory else 0.0)
+            for r in range(6):
+                M[q, r] = A[p, q, r]
+        for q in range(3):
+            M[q, q] += m_e[p]
+            M[q + 3, q + 3] += I_e[p]
+            rhs[q] += m_e[p] * U_pred[p, q]
+            rhs[q + 3] += I_e[p] * W_pred[p, q]
+        sol = np.linalg.solve(M, rhs)
+        for q in range(3):
+            U[p, q] = sol[q]
+            W[p, q] = sol[q + 3]
+        for q in range(6):
+            x[p, q] = sol[q]
 
 
 class RigidBodyConstraint:
@@ -255,23 +288,12 @@ class RigidBodyConstraint:
             memory_charge(self.Lam, self.lo, X, self.grid.h, self.n, self.walls, rho_l, self.FT)
         m_e = (rho_p - rho_l) * self.V
         I_e = (rho_p - rho_l) * self.I_per_rho
-        U = np.array(U_set, dtype=float, copy=True)
-        W = np.zeros((N, 3))
-        x = np.zeros((N, 6))
-        for p in range(N):
-            if free[p]:
-                M = self.A[p].copy()
-                rhs = self.b[p].copy()
-                M[[0, 1, 2], [0, 1, 2]] += m_e[p]
-                M[[3, 4, 5], [3, 4, 5]] += I_e[p]
-                rhs[:3] += m_e[p] * U_pred[p]
-                rhs[3:] += I_e[p] * W_pred[p]
-                if self.memory:
-                    rhs -= dt * self.FT[p]
-                x[p] = np.linalg.solve(M, rhs)
-                U[p], W[p] = x[p, :3], x[p, 3:]
-            else:
-                x[p, :3] = U[p]
+        U = np.empty((N, 3))
+        W = np.empty((N, 3))
+        x = np.empty((N, 6))
+        solve_rigid_velocities(self.A, self.b, self.FT, m_e, I_e, np.ascontiguousarray(U_pred),
+                               np.ascontiguousarray(W_pred), np.asarray(free), np.ascontiguousarray(U_set, dtype=float),
+                               dt, self.memory, U, W, x)
         # momentum the fluid in the footprint loses to the particle = (b - A x)[:3], minus what the
         # stored multipliers took from the particle
         impulse = self.b[:, :3] - np.einsum("pqs,ps->pq", self.A[:, :3, :], x)

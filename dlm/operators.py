@@ -42,9 +42,12 @@ def divergence(u, walls, h, out):
 
 @njit(cache=True, parallel=True)
 def subtract_gradient(u, phi, walls, h, scale):
-    """u -= scale * grad(phi) on the faces; wall faces (index 0 of a wall axis) stay zero."""
+    """u -= scale * grad(phi) on the faces; wall faces (index 0 of a wall axis) stay zero.
+    Returns max |u| of the result (the CFL limit needs it; NaN/inf give inf)."""
     nx, ny, nz = phi.shape
     c = scale / h
+    m = 0.0
+    bad = 0
     for i in prange(nx):
         im = i - 1 if i > 0 else nx - 1
         gx = not (walls[0] and i == 0)
@@ -60,7 +63,10 @@ def subtract_gradient(u, phi, walls, h, scale):
                     u[1, i, j, k] -= c * (p - phi[i, jm, k])
                 if (not walls[2]) or k > 0:
                     u[2, i, j, k] -= c * (p - phi[i, j, km])
-    return u
+                v = max(abs(u[0, i, j, k]), abs(u[1, i, j, k]), abs(u[2, i, j, k]))
+                m = max(m, v)
+                bad += 0 if v < np.inf else 1
+    return np.inf if bad > 0 else m
 
 
 @njit(cache=True, parallel=True)
@@ -127,22 +133,26 @@ def laplacian_padded(P, walls, h, out):
 
 
 @njit(cache=True, parallel=True)
-def advection_padded(P, walls, h, out):
-    """Conservative centred advection N_a = sum_b d(u_b u_a)/dx_b at the points of each component,
-    second order on the uniform MAC grid (fluxes from arithmetic averages of neighbours).  Wall
-    faces of the normal component get 0."""
-    n0, n1, n2 = out.shape[1], out.shape[2], out.shape[3]
+def advect_and_update(P, walls, h, N, N_old, a_new, a_old, dt, force, u):
+    """Conservative centred advection N_a = sum_b d(u_b u_a)/dx_b at the points of each component
+    (second order on the uniform MAC grid; fluxes from arithmetic averages of neighbours, read from
+    the ghost-padded copy P of u), stored in N, and in the same pass the explicit update
+        u <- u - dt (a_new N + a_old N_old) + dt force
+    (Adams-Bashforth 2 with variable step; a body force per component).  Wall faces of the
+    normal component get N = 0 and stay 0 in u."""
+    n0, n1, n2 = N.shape[1], N.shape[2], N.shape[3]
     q = 0.25 / h
     for a in range(3):
         ax = 1 if a == 0 else 0
         ay = 1 if a == 1 else 0
         az = 1 if a == 2 else 0
+        fa = dt * force[a]
         for i in prange(n0):
             for j in range(n1):
                 for k in range(n2):
                     if (a == 0 and walls[0] and i == 0) or (a == 1 and walls[1] and j == 0) \
                             or (a == 2 and walls[2] and k == 0):
-                        out[a, i, j, k] = 0.0
+                        N[a, i, j, k] = 0.0
                         continue
                     I, J, K = i + 1, j + 1, k + 1
                     uc = P[a, I, J, K]
@@ -159,24 +169,9 @@ def advection_padded(P, walls, h, out):
                         ub_lo = P[b, I, J, K] + P[b, I - ax, J - ay, K - az]
                         acc += ub_hi * (uc + P[a, I + bx, J + by, K + bz]) \
                             - ub_lo * (P[a, I - bx, J - by, K - bz] + uc)
-                    out[a, i, j, k] = acc * q
-    return out
-
-
-@njit(cache=True, parallel=True)
-def explicit_update(u, N, N_old, a_new, a_old, dt, force, walls):
-    """u <- u - dt (a_new N + a_old N_old) + dt force  (Adams-Bashforth 2 with variable step for
-    the advection term, a body force per component); wall faces of normal components stay 0."""
-    n0, n1, n2 = u.shape[1], u.shape[2], u.shape[3]
-    for c in range(3):
-        fc = dt * force[c]
-        for i in prange(n0):
-            for j in range(n1):
-                for k in range(n2):
-                    if (c == 0 and walls[0] and i == 0) or (c == 1 and walls[1] and j == 0) \
-                            or (c == 2 and walls[2] and k == 0):
-                        continue
-                    u[c, i, j, k] += fc - dt * (a_new * N[c, i, j, k] + a_old * N_old[c, i, j, k])
+                    n_new = acc * q
+                    N[a, i, j, k] = n_new
+                    u[a, i, j, k] = uc + fa - dt * (a_new * n_new + a_old * N_old[a, i, j, k])
     return u
 
 

@@ -39,7 +39,8 @@ class Runner:
         self.n_out = 0           # output rows written
         self.n_field = 0         # field snapshots written
         self.wall_before = 0.0   # wall time of earlier (resumed) segments
-        self.dt_stats = {"min": math.inf, "max": 0.0, "sum": 0.0, "cfl": 0, "dt_max": 0, "clipped": 0}
+        self.dt_stats = {"min": math.inf, "max": 0.0, "sum": 0.0, "cfl": 0, "dt_max": 0, "clipped": 0,
+                         "overlap_steps": 0, "deepest_overlap_cm": 0.0}
         self.ckpt_path = self.out / "checkpoint.npz"
 
     # ------------------------------------------------------------------------------------------
@@ -92,7 +93,10 @@ class Runner:
         case, sim = self.case, self.sim
         d_out, d_field, t_end = _stop_times(case)
         ckpt_every = case["dlm"]["checkpoint_every_steps"]
-        overlap_limit = case["dlm"]["collision"]["range_h"] * sim.grid.h
+        # the thesis's soft repulsion lets fast spheres overlap a little (it can absorb a relative
+        # speed of ~13 cm/s between two R = 0.1 cm spheres); such overlaps are counted and reported,
+        # an overlap of half a radius is a runaway
+        overlap_limit = 0.5 * float(sim.R.min()) if len(sim.R) else math.inf
         self.out.mkdir(parents=True, exist_ok=True)
         self.t_wall0 = time.perf_counter()
         if resume:
@@ -132,10 +136,13 @@ class Runner:
                 if not math.isfinite(sim.last_max_div) or not np.all(np.isfinite(sim.U)):
                     raise SimulationError(f"non-finite values at step {sim.step_count}, t = {sim.t:.6g} s")
                 gap = sim.min_gap()
+                if gap < 0.0:
+                    st["overlap_steps"] += 1
+                    st["deepest_overlap_cm"] = max(st["deepest_overlap_cm"], -gap)
                 if gap < -overlap_limit:
                     raise SimulationError(
                         f"runaway overlap at step {sim.step_count}, t = {sim.t:.6g} s: smallest gap "
-                        f"{gap:.3g} cm < -{overlap_limit:.3g} cm (the collision force range)")
+                        f"{gap:.3g} cm < -{overlap_limit:.3g} cm (half the smallest radius)")
                 if at_out:
                     self._record(dt)
                 if abs(sim.t - t_field) <= TIME_TOL:
@@ -173,6 +180,8 @@ class Runner:
             "substep_share": {k: (v / tot if tot else 0.0) for k, v in sim.timers.items()},
             "dt_s": {"min": st["min"], "max": st["max"], "mean": st["sum"] / nsteps,
                      "steps_limited_by": {k: st[k] for k in ("cfl", "dt_max", "clipped")}},
+            "contacts": {"steps_with_overlap": st["overlap_steps"],
+                         "deepest_overlap_cm": st["deepest_overlap_cm"]},
             "resumed": bool(resumed), "steps_this_segment": steps_this_segment,
         }
 
@@ -185,3 +194,6 @@ def print_summary(info, stream=sys.stderr):
     d = info["dt_s"]
     stream.write(f"  dt min {d['min']:.3g} s, max {d['max']:.3g} s, mean {d['mean']:.3g} s; steps limited "
                  f"by {d['steps_limited_by']}\n")
+    c = info["contacts"]
+    stream.write(f"  steps with overlapping spheres: {c['steps_with_overlap']}, deepest overlap "
+                 f"{c['deepest_overlap_cm']:.3g} cm\n")

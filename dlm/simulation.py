@@ -105,6 +105,7 @@ class Simulation:
         self.step_count = 0
         self.timers = dict.fromkeys(SUBSTEPS, 0.0)
         self.last_max_div = 0.0
+        self.fluid_umax = 0.0
 
     # ------------------------------------------------------------------------------------------
     def particle_masses(self):
@@ -119,9 +120,11 @@ class Simulation:
     def time_step_limit(self):
         """(dt, limiter): the CFL limit on fluid and particle speeds, capped by dt_max."""
         d = self.case["dlm"]
-        umax = ops.max_abs(self.u)
+        # the projected field's max (kept from the last step) bounds the fluid; inside the particles
+        # the velocity is U + w x r, bounded by |U| + |w| R
+        umax = self.fluid_umax if self.step_count else ops.max_abs(self.u)
         if self.U.size:
-            umax = max(umax, float(np.max(np.abs(self.U))))
+            umax = max(umax, float(np.max(np.abs(self.U).max(1) + np.linalg.norm(self.W, axis=1) * self.R)))
         if not math.isfinite(umax):
             raise SimulationError(f"non-finite velocity at step {self.step_count}, t = {self.t:.6g} s")
         dt_cfl = d["cfl"] * self.grid.h / umax if umax > 0 else math.inf
@@ -135,14 +138,14 @@ class Simulation:
         tm = time.perf_counter
         t0 = tm()
         # 1. advection (AB2, variable step) and the mean-pressure-gradient body force
-        ops.pad_velocity(u, self.walls, self.P)
-        ops.advection_padded(self.P, self.walls, g.h, self.N_adv)
         if self.have_old:
             a_new, a_old = 1.0 + 0.5 * dt / self.dt_old, -0.5 * dt / self.dt_old
         else:
             a_new, a_old = 1.0, 0.0
         body = -f.grad_p / self.rho_l
-        ops.explicit_update(u, self.N_adv, self.N_old, a_new, a_old, dt, body, self.walls)
+        ops.pad_velocity(u, self.walls, self.P)
+        ops.advect_and_update(self.P, self.walls, g.h, self.N_adv, self.N_old, a_new, a_old, dt,
+                              body, u)
         self.constraint.apply_memory(u, dt)
         self.N_adv, self.N_old = self.N_old, self.N_adv
         self.have_old, self.dt_old = True, dt
@@ -155,7 +158,7 @@ class Simulation:
         # 3. projection: L phi = div u*, u -= grad phi, p = rho phi / dt
         ops.divergence(u, self.walls, g.h, self.div)
         self.poisson.solve(self.div, out=self.p)
-        ops.subtract_gradient(u, self.p, self.walls, g.h, 1.0)
+        self.fluid_umax = ops.subtract_gradient(u, self.p, self.walls, g.h, 1.0)
         self.p *= self.rho_l / dt
         if measure_div:
             ops.divergence(u, self.walls, g.h, self.div)
@@ -220,7 +223,7 @@ class Simulation:
     def state(self):
         return {"u": self.u, "p": self.p, "N_old": self.N_old, "have_old": self.have_old,
                 "dt_old": self.dt_old, "X": self.X, "U": self.U, "W": self.W, "t": self.t,
-                "step": self.step_count, "forcing": self.forcing.state(),
+                "step": self.step_count, "forcing": self.forcing.state(), "fluid_umax": self.fluid_umax,
                 "timers": dict(self.timers), "Lam": self.constraint.Lam, "lo": self.constraint.lo}
 
     def restore(self, s):
@@ -232,6 +235,7 @@ class Simulation:
         self.X, self.U, self.W = (np.array(s[k], dtype=float) for k in ("X", "U", "W"))
         self.t = float(s["t"])
         self.step_count = int(s["step"])
+        self.fluid_umax = float(s["fluid_umax"])
         self.forcing.restore(s["forcing"])
         self.timers.update(s["timers"])
         self.constraint.Lam[...] = s["Lam"]
