@@ -235,7 +235,8 @@ class Simulation:
         self.X, self.U, self.W = (np.array(s[k], dtype=float) for k in ("X", "U", "W"))
         self.t = float(s["t"])
         self.step_count = int(s["step"])
-        self.fluid_umax = float(s["fluid_umax"])
+        # checkpoints written before the CFL bound was kept in the state: recompute it
+        self.fluid_umax = float(s["fluid_umax"]) if "fluid_umax" in s else float(ops.max_abs(self.u))
         self.forcing.restore(s["forcing"])
         self.timers.update(s["timers"])
         self.constraint.Lam[...] = s["Lam"]
