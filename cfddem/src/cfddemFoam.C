@@ -262,6 +262,36 @@ int main(int argc, char *argv[])
         }
     };
 
+    // grad p for the particle force.  In a cell beside a zero-gradient pressure boundary (walls,
+    // inlet) the Gauss gradient sees p_face = p_cell and halves the normal component; a bed resting
+    // there would lose half its pressure support.  There the normal component is replaced by the
+    // one-sided difference with the next interior cell (kept as is if that cell is on another rank).
+    auto pressureGradient = [&]()
+    {
+        tmp<volVectorField> tg(fvc::grad(p));
+        volVectorField& g = tg.ref();
+        forAll(mesh.boundary(), patchi)
+        {
+            const fvPatch& pp = mesh.boundary()[patchi];
+            if (pp.coupled() || p.boundaryField()[patchi].fixesValue()) continue;
+            const labelUList& fc = pp.faceCells();
+            const vectorField nf(pp.nf());
+            forAll(fc, f)
+            {
+                const label c = fc[f];
+                direction a = 0;
+                for (direction k = 1; k < 3; ++k) if (mag(nf[f][k]) > mag(nf[f][a])) a = k;
+                const scalar h = (boxHi[a] - boxLo[a])/nCells[a];
+                const scalar sgn = nf[f][a] > 0 ? 1.0 : -1.0;
+                vector xin = mesh.C()[c];
+                xin[a] -= sgn*h;
+                const label c2 = lookup.cell(xin);
+                if (c2 >= 0 && c2 != c) g[c][a] = sgn*(p[c] - p[c2])/h;
+            }
+        }
+        return tg;
+    };
+
     // interpolate cell fields to each particle with the quadrature weights
     auto interpolate = [&](std::vector<double>& uP, std::vector<double>& gradpP,
                            std::vector<double>& epsP, const volVectorField& gradp)
@@ -289,7 +319,7 @@ int main(int argc, char *argv[])
     auto computeDrag = [&]()
     {
         std::vector<double> uP, gradpP, epsP;
-        interpolate(uP, gradpP, epsP, fvc::grad(p)());
+        interpolate(uP, gradpP, epsP, pressureGradient());
         const scalar mu = nu.value()*rhoF;
         scalarField kSum(mesh.nCells(), 0.0);
         vectorField kvSum(mesh.nCells(), Zero);
@@ -317,7 +347,7 @@ int main(int argc, char *argv[])
     auto computeParticleForces = [&]()
     {
         std::vector<double> uP, gradpP, epsP;
-        interpolate(uP, gradpP, epsP, fvc::grad(p)());
+        interpolate(uP, gradpP, epsP, pressureGradient());
         fluidAtParticle = uP;
         epsAtParticle = epsP;
         const vector G = Gk.value()*rhoF;
@@ -371,7 +401,7 @@ int main(int argc, char *argv[])
         particleOut().precision(12);
         particleOut() << "t_s,id,x,y,z,vx,vy,vz,wx,wy,wz,radius,density,ufx,ufy,ufz,eps,fx,fy,fz" << nl;
         fluidOut.reset(new OFstream(outDir/"fluid.csv"));
-        fluidOut().precision(12);
+        fluidOut().precision(17);
         fluidOut() << "t_s,dt_s,flux_m3_s,max_div_1_s,eps_min,eps_max,"
                       "drag_sum_x,drag_sum_y,drag_sum_z,source_sum_x,source_sum_y,source_sum_z,"
                       "pforce_sum_x,pforce_sum_y,pforce_sum_z";
@@ -392,12 +422,29 @@ int main(int argc, char *argv[])
     // of a pressure that fluctuates from step to step need every step, not the output samples
     auto patchPressures = [&]()
     {
+        // at zero-gradient patches p_face is extrapolated linearly from the two cells inside
+        // (p_face = p_c + (p_c - p_c2)/2), not taken as the cell value half a cell away
         List<scalar> out;
         forAll(mesh.boundary(), patchi)
         {
             const fvPatch& pp = mesh.boundary()[patchi];
             if (pp.coupled()) continue;   // same list on every rank (sizes may be 0)
-            out.append(rhoF*gSum(p.boundaryField()[patchi]*pp.magSf())/gSum(pp.magSf()));
+            scalarField pf(p.boundaryField()[patchi]);
+            if (!p.boundaryField()[patchi].fixesValue())
+            {
+                const labelUList& fc = pp.faceCells();
+                const vectorField nf(pp.nf());
+                forAll(fc, f)
+                {
+                    direction a = 0;
+                    for (direction k = 1; k < 3; ++k) if (mag(nf[f][k]) > mag(nf[f][a])) a = k;
+                    vector xin = mesh.C()[fc[f]];
+                    xin[a] -= (nf[f][a] > 0 ? 1.0 : -1.0)*(boxHi[a] - boxLo[a])/nCells[a];
+                    const label c2 = lookup.cell(xin);
+                    if (c2 >= 0 && c2 != fc[f]) pf[f] = p[fc[f]] + 0.5*(p[fc[f]] - p[c2]);
+                }
+            }
+            out.append(rhoF*gSum(pf*pp.magSf())/gSum(pp.magSf()));
         }
         return out;
     };

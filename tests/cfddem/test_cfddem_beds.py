@@ -85,8 +85,9 @@ def test_packed_bed(tmp_path, solver_built, law, U_target):
 def test_fluidised_bed_pressure_drop(tmp_path, solver_built):
     """Glass beads (1 mm, 2.5 g/cm^3) in water fluidised by a uniform inflow of about 4 U_mf
     (Wen & Yu: U_mf ~ 0.8 cm/s): once the bed has expanded, the pressure drop inlet -> outlet
-    should equal the buoyant weight of the bed per area, N (rho_p - rho_f) V g / A (target 2 %;
-    see the assertion for what is met)."""
+    equals the buoyant weight of the bed per area, N (rho_p - rho_f) V g / A, within 2 %.
+    Inlet pressure: extrapolated to the face by the solver (the cell value is half a cell into the
+    bed, which alone would cost ~5 %)."""
     rho_p, U_in = 2.5, 6.0
     n_side, w = 6, 0.62                          # 6 x 6 spheres across a 0.62 cm periodic section
     case = make_case(
@@ -117,8 +118,4 @@ def test_fluidised_bed_pressure_drop(tmp_path, solver_built):
           f"({dp / weight - 1:+.2%}); {on_wall:.1%} of the spheres rest on the bottom wall; "
           f"bed top {top:.3f} cm")
     assert top > 6 * 0.105 + 0.2                 # the bed has expanded
-    # Known shortfall (see cfddem/README.md): the coarse model leaves a dilute layer of spheres
-    # resting on the distributor (~5 %), whose weight the wall carries in part, so the 2 % target
-    # is missed (-7.6 % measured).  Asserted: within 10 % of the whole bed's buoyant weight and not
-    # above it by more than 2 % (an unfluidised bed gives about -30 %, seen at U = 3 cm/s).
-    assert 0.90 < dp / weight < 1.02
+    assert abs(dp / weight - 1) < 0.02
