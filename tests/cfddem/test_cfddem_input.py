@@ -53,3 +53,19 @@ def test_momentum_exchange_is_conservative(tmp_path, solver_built):
     info = json.loads((out / "run.json").read_text())
     assert info["exchange_check"]["relative"] <= 1e-12
     assert set(info["timings_s"]) >= {"cfd_s", "dem_s", "coupling_s"}
+
+
+def test_initial_positions_are_the_case_files(tmp_path):
+    """The LIGGGHTS data file holds exactly slugflow.case.particle_positions (cm -> m), by id."""
+    from cfddem import casegen
+    from slugflow.case import load_case, particle_positions
+    case = load_case(REPO / "cases/A.yaml")
+    casegen.generate(case, tmp_path)
+    lines = (tmp_path / "particles.data").read_text().splitlines()
+    atoms = lines[lines.index("Atoms") + 2:]
+    data = np.array([[float(v) for v in ln.split()] for ln in atoms if ln.strip()])
+    X = particle_positions(case)
+    assert len(data) == len(X)
+    assert np.array_equal(data[:, 0], np.arange(1, len(X) + 1))        # id = row + 1
+    assert np.allclose(data[:, 4:7], X * 1e-2, rtol=0, atol=1e-15)
+    assert np.allclose(data[:, 2], 2 * case["particles"]["radius_cm"] * 1e-2)
