@@ -43,12 +43,15 @@ def convert(series_dir, out_dir, case, write_slug=True):
     L = np.array(case["domain"]["size_cm"])
     bnd = case["domain"]["boundaries"]
     frames, rows = [], []
-    by_t = {t: g.sort_values("id") for t, g in parts.groupby("t_s", sort=True)} if len(parts) else {}
+    # the two series print times with different precision: match on rounded times
+    by_t = ({round(t, 9): g.sort_values("id") for t, g in parts.groupby("t_s", sort=True)}
+            if len(parts) else {})
     for _, fr in fluid.iterrows():
-        t = fr["t_s"]
+        t = round(float(fr["t_s"]), 9)
         g = by_t.get(t)
-        if g is None:
-            # no particles: match on time
+        if g is None and len(parts):
+            raise ValueError(f"particles.csv has no frame at t = {t} s (fluid.csv has)")
+        if g is None:   # no particles in this case
             X = np.zeros((0, 3)); U = W = X; R = np.zeros(0); rho = np.zeros(0); ids = np.zeros(0, int)
         else:
             X = g[["x", "y", "z"]].to_numpy() * M_CM

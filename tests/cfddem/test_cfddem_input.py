@@ -50,6 +50,11 @@ def test_momentum_exchange_is_conservative(tmp_path, solver_built):
     scale = np.abs(d).max()
     assert scale > 1e-6            # a real exchange (N)
     assert np.abs(d + s).max() <= 1e-12 * scale
+    slug = pd.read_csv(out / "slug.csv")
+    parts = pd.read_parquet(out / "particles.parquet")
+    assert np.isfinite(slug["min_gap_cm"]).all()              # every row has its particle frame
+    assert parts["t_s"].nunique() == len(slug) and len(parts) == 72 * len(slug)
+    assert np.allclose(slug["t_s"], np.round(slug["t_s"] / 0.002) * 0.002)
     info = json.loads((out / "run.json").read_text())
     assert info["exchange_check"]["relative"] <= 1e-12
     assert set(info["timings_s"]) >= {"cfd_s", "dem_s", "coupling_s"}
