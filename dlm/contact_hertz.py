@@ -1,0 +1,157 @@
+"""Matched contact model: Hertz normal force with restitution damping and Coulomb friction, the
+same normal law as LIGGGHTS's ``gran model hertz`` used by cfddem/, so a case can be run with one
+contact law in both methods (issue 5).
+
+Normal force on particle i from j (or a wall), overlap delta = R_i + R_j - |X_i - X_j| > 0, unit
+normal n from j to i, relative contact-point velocity v (v_n = v . n, negative when approaching):
+
+    F_n = (4/3) Y* sqrt(R*) delta^{3/2}  -  gamma_n v_n                 (Hertz, Johnson 1985 §4.2)
+    gamma_n = -2 sqrt(5/6) beta sqrt(S_n m*),   S_n = 2 Y* sqrt(R* delta),
+    beta = ln e / sqrt(ln^2 e + pi^2)                                    (LIGGGHTS gran model hertz)
+    1/Y* = (1 - nu_i^2)/Y_i + (1 - nu_j^2)/Y_j = 2 (1 - nu^2)/Y  (one material, walls included)
+    R* = R_i R_j/(R_i + R_j), m* = m_i m_j/(m_i + m_j); wall: R* = R_i, m* = m_i.
+
+The dashpot grows as delta^{1/4}; scaled with the impact velocity the equation of the collision
+becomes parameter-free except for the damping factor, so the restitution does not depend on the
+impact velocity, and with this factor it equals e (checked to 1e-9 by integrating the scaled
+equation; tests/test_contact_hertz.py checks it on full collisions).  As in LIGGGHTS's default
+(``limitForce off``) the force may turn slightly attractive just before separation; clipping it
+(``limit_force=True``) raises the restitution (e = 0.5 gives 0.55).
+
+Tangential force (our choice, documented deviation from LIGGGHTS's history spring): regularised
+Coulomb friction without memory,
+
+    F_t = -mu max(F_n, 0) v_t / sqrt(|v_t|^2 + v_reg^2),
+
+i.e. full Coulomb sliding friction for |v_t| >> v_reg and a linear dashpot below.  It reproduces
+sliding (deceleration mu g, the 5/7 rolling speed) but has no elastic stick: a sphere on an incline
+creeps at a speed ~ v_reg tan(angle)/mu instead of sticking.  Torques act with lever -R_i n.
+
+Explicit-integration limits: resolve the contact time (``contact_time``; use sub-steps of at most
+t_c/50) and keep the sub-step below 2 v_reg m/(mu F_n) (friction dashpot; for a particle resting
+under g that is 2 v_reg/(mu g)); ``max_substep`` returns the smaller of the two.
+
+Units CGS: cm, g, s, dyn, dyn/cm^2.
+"""
+from __future__ import annotations
+
+import math
+import numbers
+
+import numpy as np
+
+from dlm.collisions import CollisionModel, _Box, _as_state
+from dlm.contact_kernels import hertz_kernel
+
+SQRT_5_6 = math.sqrt(5.0 / 6.0)
+JOHNSON_TC = 2.87          # Johnson (1985) ch. 11: t_c = 2.87 (m*^2/(R* E*^2 v))^{1/5}
+SUBSTEPS_PER_CONTACT = 50
+
+
+def _positive(key, v, unit, allow_zero=False, upper=None):
+    ok = isinstance(v, numbers.Real) and not isinstance(v, bool) and math.isfinite(v)
+    if not ok or v < 0 or (v == 0 and not allow_zero) or (upper is not None and v > upper):
+        rng = "non-negative" if allow_zero else "positive"
+        extra = f" and at most {upper}" if upper is not None else ""
+        raise ValueError(f"HertzContact: {key} = {v!r} {unit}: must be {rng}{extra}")
+    return float(v)
+
+
+def damping_factor(restitution):
+    """c = -2 sqrt(5/6) beta of gamma_n = c sqrt(S_n m*) (LIGGGHTS gran model hertz)."""
+    le = math.log(restitution)
+    beta = le / math.sqrt(le * le + math.pi ** 2)
+    return -2.0 * SQRT_5_6 * beta
+
+
+class HertzContact(CollisionModel):
+    """Hertz normal contact with restitution damping and regularised Coulomb friction.
+
+    ``forces_with_velocities(X, U, R, m, W)`` is the full law; ``forces(X, R)`` is its elastic
+    part only (particles at rest: no damping, no friction), for callers that know no velocities.
+    """
+
+    def __init__(self, box_cm, walls, young_modulus_dyn_cm2, poisson_ratio, restitution,
+                 friction, v_reg_cm_s=1.0e-2, limit_force=False):
+        self.geometry = _Box(box_cm, walls)
+        self.young = _positive("young_modulus_dyn_cm2", young_modulus_dyn_cm2, "dyn/cm^2")
+        self.poisson = _positive("poisson_ratio", poisson_ratio, "-", allow_zero=True, upper=0.4999)
+        self.restitution = _positive("restitution", restitution, "-", upper=1.0)
+        self.friction = _positive("friction", friction, "-", allow_zero=True)
+        self.v_reg = _positive("v_reg_cm_s", v_reg_cm_s, "cm/s")
+        self.limit_force = bool(limit_force)
+        self.yeff = self.young / (2.0 * (1.0 - self.poisson ** 2))
+        self.damping = damping_factor(self.restitution)
+        self._layout_key = None
+        self._layout = None
+
+    # -- forces --------------------------------------------------------------------------------
+    def forces_with_velocities(self, X, U, R, m, W=None):
+        """X (N, 3) cm, U (N, 3) cm/s, R (N,) cm, m (N,) g (the mass the integrator divides the
+        force by), W (N, 3) 1/s angular velocities (None: zero) -> (F [dyn], T [dyn cm]), (N, 3)."""
+        X, R = _as_state(X, R)
+        n = len(R)
+        U = np.ascontiguousarray(U, dtype=np.float64)
+        m = np.ascontiguousarray(m, dtype=np.float64).reshape(-1)
+        W = np.zeros((n, 3)) if W is None else np.ascontiguousarray(W, dtype=np.float64)
+        if U.shape != (n, 3) or W.shape != (n, 3) or m.shape != (n,):
+            raise ValueError(f"HertzContact: U, W (N, 3) and m (N,) needed for N = {n}, got "
+                             f"{U.shape}, {W.shape}, {m.shape}")
+        if n and not np.all(m > 0):
+            i = int(np.flatnonzero(~(m > 0))[0])
+            raise ValueError(f"HertzContact: m[{i}] = {m[i]!r} g: masses must be positive")
+        return self._evaluate(X, U, W, R, m)
+
+    def _evaluate(self, X, U, W, R, m):
+        F = np.empty_like(X)
+        T = np.empty_like(X)
+        if len(R) == 0:
+            return F, T
+        key = (float(R.max()), len(R))
+        if key != self._layout_key:           # cell layout depends on max R and N only
+            self._layout = self.geometry.cell_counts(2.0 * key[0], key[1])
+            self._layout_key = key
+        geo = self.geometry
+        hertz_kernel(X, U, W, R, m, geo.box, geo.periodic, self._layout, self.yeff, self.damping,
+                     self.friction, self.v_reg, self.limit_force, F, T)
+        return F, T
+
+    def forces(self, X, R):
+        X, R = _as_state(X, R)
+        n = len(R)
+        zero = np.zeros((n, 3))
+        return self._evaluate(X, zero, zero, R, np.ones(n))[0]
+
+    def min_gap(self, X, R):
+        X, R = _as_state(X, R)
+        return self.geometry.min_gap(X, R, float(R.max()) if len(R) else 0.0)
+
+    # -- time scales ---------------------------------------------------------------------------
+    def contact_time(self, r_eff, m_eff, v_impact):
+        """Elastic Hertz contact duration (Johnson 1985) for effective radius [cm], effective mass
+        [g] and normal impact speed [cm/s]."""
+        return JOHNSON_TC * (m_eff ** 2 / (r_eff * self.yeff ** 2 * v_impact)) ** 0.2
+
+    def max_substep(self, R, m, v_max, g=981.0):
+        """Largest safe explicit sub-step [s] for radii R, masses m and a largest approach speed
+        v_max [cm/s]: min(t_c/50 of the lightest pair, friction-dashpot limit 2 v_reg/(mu g))."""
+        r = float(np.min(R))
+        mm = float(np.min(m))
+        tc = self.contact_time(0.5 * r, 0.5 * mm, max(float(v_max), 1e-12))
+        tau = tc / SUBSTEPS_PER_CONTACT
+        if self.friction > 0 and g > 0:
+            tau = min(tau, 2.0 * self.v_reg / (self.friction * g))
+        return tau
+
+
+def make_hertz_model(case, softening=None, v_reg_cm_s=1.0e-2) -> HertzContact:
+    """HertzContact from ``case['contact']`` and ``case['domain']`` (slugflow/case.py SCHEMA).
+    Young's modulus is multiplied by ``softening``; None takes cfddem's
+    ``cfddem.young_modulus_softening`` (1 if absent), so the law matches the LIGGGHTS run."""
+    c = case["contact"]
+    if softening is None:
+        softening = case.get("cfddem", {}).get("young_modulus_softening", 1.0)
+    softening = _positive("young_modulus_softening", softening, "-")
+    walls = [b == "wall" for b in case["domain"]["boundaries"]]
+    return HertzContact(case["domain"]["size_cm"], walls, c["young_modulus_dyn_cm2"] * softening,
+                        c["poisson_ratio"], c["restitution"], c["friction"], v_reg_cm_s=v_reg_cm_s)

@@ -1,0 +1,186 @@
+"""Numba kernel of the matched (Hertz) contact model of ``dlm/contact_hertz.py``.
+
+One kernel: a linked cell list over the particles (same layout and conventions as
+``dlm/collision_kernels.py``: unwrapped positions, periodic axes by images, walls at the planes 0 and
+box[a]; its minimum-image helper ``_separation`` is reused), then for every overlapping pair and
+every particle overlapping a wall the Hertz normal force with restitution damping and a regularised
+Coulomb tangential force, with the torques they exert.  Forces are added once per pair with opposite
+signs (Newton's third law exact, so momentum is conserved to round-off).
+
+Units CGS: X, R, box in cm; U in cm/s; W in 1/s; m in g; Yeff in dyn/cm^2; F in dyn; T in dyn cm.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from dlm.collision_kernels import _separation
+
+
+@njit(cache=True)
+def hertz_kernel(X, U, W, R, m, box, periodic, ncell, yeff, damping, mu, v_reg, limit_force, F, T):
+    """Fill F, T (N, 3) with the contact forces and torques; return the smallest pair surface gap
+    among the pairs visited (inf if none).  ``damping`` is the factor c of the normal dashpot
+    gamma_n = c sqrt(S_n m*) (LIGGGHTS: c = -2 sqrt(5/6) beta, see contact_hertz.py)."""
+    n = X.shape[0]
+    F[:, :] = 0.0
+    T[:, :] = 0.0
+    best_gap = np.inf
+    if n == 0:
+        return best_gap
+    rmax = 0.0
+    for i in range(n):
+        rmax = max(rmax, R[i])
+    cutoff = 2.0 * rmax
+
+    # --- linked cell list (cells at least `cutoff` wide, as in collision_kernels.py)
+    cell = np.empty((n, 3), np.int64)
+    size = np.empty(3)
+    for a in range(3):
+        size[a] = box[a] / ncell[a]
+    for i in range(n):
+        for a in range(3):
+            x = X[i, a]
+            if periodic[a]:
+                x = x - box[a] * math.floor(x / box[a])
+            c = int(x / size[a])
+            cell[i, a] = min(max(c, 0), ncell[a] - 1)
+    head = -np.ones(ncell[0] * ncell[1] * ncell[2], np.int64)
+    nxt = np.empty(n, np.int64)
+    for i in range(n):
+        c = (cell[i, 0] * ncell[1] + cell[i, 1]) * ncell[2] + cell[i, 2]
+        nxt[i] = head[c]
+        head[c] = i
+    mmax = np.zeros(3, np.int64)
+    for a in range(3):
+        if periodic[a] and ncell[a] < 3:
+            mmax[a] = int(cutoff / box[a]) + 1
+
+    nb = np.empty((3, 3), np.int64)
+    nnb = np.empty(3, np.int64)
+    for i in range(n):
+        for a in range(3):
+            c = cell[i, a]
+            mc = ncell[a]
+            k = 0
+            if periodic[a] and mc >= 3:
+                nb[a, 0] = (c - 1) % mc
+                nb[a, 1] = c
+                nb[a, 2] = (c + 1) % mc
+                k = 3
+            elif periodic[a]:
+                for q in range(mc):
+                    nb[a, k] = q
+                    k += 1
+            else:
+                for q in range(max(c - 1, 0), min(c + 1, mc - 1) + 1):
+                    nb[a, k] = q
+                    k += 1
+            nnb[a] = k
+        for p0 in range(nnb[0]):
+            for p1 in range(nnb[1]):
+                for p2 in range(nnb[2]):
+                    c = (nb[0, p0] * ncell[1] + nb[1, p1]) * ncell[2] + nb[2, p2]
+                    j = head[c]
+                    while j >= 0:
+                        if j > i:
+                            best_gap = _pair(i, j, X, U, W, R, m, box, periodic, mmax, yeff,
+                                             damping, mu, v_reg, limit_force, F, T, best_gap)
+                        j = nxt[j]
+
+    # --- walls: a plane of the same material; R* = R_i, m* = m_i (as LIGGGHTS's wall/gran)
+    nrm = np.zeros(3)
+    for i in range(n):
+        for a in range(3):
+            if periodic[a]:
+                continue
+            for side in range(2):
+                dist = X[i, a] if side == 0 else box[a] - X[i, a]
+                delta = R[i] - dist
+                if delta <= 0.0:
+                    continue
+                nrm[:] = 0.0
+                nrm[a] = 1.0 if side == 0 else -1.0          # from the wall into the particle
+                # contact point X_i - R_i n moves at U_i - R_i (W_i x n); the wall is at rest
+                vx = U[i, 0] - R[i] * (W[i, 1] * nrm[2] - W[i, 2] * nrm[1])
+                vy = U[i, 1] - R[i] * (W[i, 2] * nrm[0] - W[i, 0] * nrm[2])
+                vz = U[i, 2] - R[i] * (W[i, 0] * nrm[1] - W[i, 1] * nrm[0])
+                _contact(i, -1, nrm[0], nrm[1], nrm[2], delta, R[i], m[i], R[i], 0.0,
+                         vx, vy, vz, yeff, damping, mu, v_reg, limit_force, F, T)
+    return best_gap
+
+
+@njit(cache=True)
+def _pair(i, j, X, U, W, R, m, box, periodic, mmax, yeff, damping, mu, v_reg, limit_force, F, T,
+          best_gap):
+    """Contacts of the pair (i, j) over its images; returns the updated smallest gap."""
+    b0 = _separation(X[i, 0] - X[j, 0], box[0], periodic[0])
+    b1 = _separation(X[i, 1] - X[j, 1], box[1], periodic[1])
+    b2 = _separation(X[i, 2] - X[j, 2], box[2], periodic[2])
+    rsum = R[i] + R[j]
+    for m0 in range(-mmax[0], mmax[0] + 1):
+        dx = b0 + m0 * box[0]
+        for m1 in range(-mmax[1], mmax[1] + 1):
+            dy = b1 + m1 * box[1]
+            for m2 in range(-mmax[2], mmax[2] + 1):
+                dz = b2 + m2 * box[2]
+                dist = math.sqrt(dx * dx + dy * dy + dz * dz)
+                best_gap = min(best_gap, dist - rsum)
+                if dist >= rsum or dist == 0.0:
+                    continue
+                nx, ny, nz = dx / dist, dy / dist, dz / dist          # from j to i
+                # contact-point velocities: i at X_i - R_i n, j at X_j + R_j n
+                vx = (U[i, 0] - U[j, 0]) - (R[i] * (W[i, 1] * nz - W[i, 2] * ny)
+                                            + R[j] * (W[j, 1] * nz - W[j, 2] * ny))
+                vy = (U[i, 1] - U[j, 1]) - (R[i] * (W[i, 2] * nx - W[i, 0] * nz)
+                                            + R[j] * (W[j, 2] * nx - W[j, 0] * nz))
+                vz = (U[i, 2] - U[j, 2]) - (R[i] * (W[i, 0] * ny - W[i, 1] * nx)
+                                            + R[j] * (W[j, 0] * ny - W[j, 1] * nx))
+                reff = R[i] * R[j] / rsum
+                meff = m[i] * m[j] / (m[i] + m[j])
+                _contact(i, j, nx, ny, nz, rsum - dist, reff, meff, R[i], R[j],
+                         vx, vy, vz, yeff, damping, mu, v_reg, limit_force, F, T)
+    return best_gap
+
+
+@njit(cache=True)
+def _contact(i, j, nx, ny, nz, delta, reff, meff, ri, rj, vx, vy, vz, yeff, damping, mu, v_reg,
+             limit_force, F, T):
+    """Add one contact: n from j (or the wall, j = -1) to i, overlap delta > 0, relative
+    contact-point velocity v = v_i - v_j.
+
+    Normal (Hertz, Johnson 1985 eq. 4.22; damping as LIGGGHTS gran model hertz):
+        S_n = 2 Y* sqrt(R* delta),  k_n = (2/3) S_n,  F_n = k_n delta - gamma_n v_n,
+        gamma_n = c sqrt(S_n m*),   v_n = v . n (< 0 approaching)
+    Tangential (regularised Coulomb, no history): F_t = -mu max(F_n, 0) v_t / sqrt(|v_t|^2 + v_reg^2).
+    """
+    sq = math.sqrt(reff * delta)
+    sn = 2.0 * yeff * sq
+    vn = vx * nx + vy * ny + vz * nz
+    fn = (2.0 / 3.0) * sn * delta - damping * math.sqrt(sn * meff) * vn
+    if limit_force and fn < 0.0:
+        fn = 0.0
+    tx, ty, tz = vx - vn * nx, vy - vn * ny, vz - vn * nz
+    ft = 0.0
+    if mu > 0.0 and fn > 0.0:
+        ft = -mu * fn / math.sqrt(tx * tx + ty * ty + tz * tz + v_reg * v_reg)
+    fx, fy, fz = fn * nx + ft * tx, fn * ny + ft * ty, fn * nz + ft * tz
+    # torque of the tangential part about each centre: r_c x F_t with r_c = -R_i n (i), +R_j n (j)
+    cx = ny * (ft * tz) - nz * (ft * ty)
+    cy = nz * (ft * tx) - nx * (ft * tz)
+    cz = nx * (ft * ty) - ny * (ft * tx)
+    F[i, 0] += fx
+    F[i, 1] += fy
+    F[i, 2] += fz
+    T[i, 0] -= ri * cx
+    T[i, 1] -= ri * cy
+    T[i, 2] -= ri * cz
+    if j >= 0:
+        F[j, 0] -= fx
+        F[j, 1] -= fy
+        F[j, 2] -= fz
+        T[j, 0] -= rj * cx
+        T[j, 1] -= rj * cy
+        T[j, 2] -= rj * cz
