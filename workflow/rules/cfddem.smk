@@ -4,18 +4,12 @@
 #                 stamp results/cfddem_build.stamp is written only after a successful build
 #   cfddem_run    per case: python -m cfddem run; the solver writes slug.csv only on success and
 #                 Snakemake removes the outputs of a failed job, so a failure never counts as done
-# Profile key (optional): profiles.<name>.cfddem_cell_size_cm (cm) -> --set cfddem.cell_size_cm=...
-# (default: the case file's cfddem.cell_size_cm, 0.2 cm = one particle diameter).
+# Mesh: the profile's `set: {cfddem.cell_size_cm: ...}` reaches cfddem like any case key; an optional
+# profile key cfddem_cell_size_cm (cm) does the same (needs config/schema.yaml to allow it).
+# Default: the case file's cfddem.cell_size_cm, 0.2 cm = one particle diameter.
+# cfddem_build has no conda env on purpose: it installs Debian packages (apt) and compiles.
 
 CFDDEM_STAMP = "results/cfddem_build.stamp"
-
-
-def cfddem_set_args(case):
-    args = set_args(case)
-    h = PROF.get("cfddem_cell_size_cm")
-    if h is not None:
-        args += f" --set cfddem.cell_size_cm={float(h)!r}"
-    return args
 
 
 rule cfddem_build:
@@ -43,8 +37,12 @@ rule cfddem_run:
         info=f"{RES}/cfddem/{{case}}/run.json",
     params:
         outdir=lambda wildcards, output: str(Path(output.info).parent),
-        overrides=lambda wildcards: cfddem_set_args(wildcards.case),
+        overrides=lambda wildcards: set_args(wildcards.case)
+        + (f" --set cfddem.cell_size_cm={float(PROF['cfddem_cell_size_cm'])!r}"
+           if PROF.get("cfddem_cell_size_cm") is not None else ""),
     threads: 1
+    conda:
+        "../envs/slugflow.yaml"
     log:
         f"logs/{PROFILE}/cfddem/{{case}}.log",
     benchmark:
