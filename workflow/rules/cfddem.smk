@@ -40,6 +40,7 @@ rule cfddem_run:
         overrides=lambda wildcards: set_args(wildcards.case)
         + (f" --set cfddem.cell_size_cm={float(PROF['cfddem_cell_size_cm'])!r}"
            if PROF.get("cfddem_cell_size_cm") is not None else ""),
+        python=PYTHON,
     threads: 1
     conda:
         "../envs/slugflow.yaml"
@@ -48,4 +49,4 @@ rule cfddem_run:
     benchmark:
         f"benchmarks/{PROFILE}/cfddem/{{case}}.tsv"
     shell:
-        "{PYTHON} -m cfddem run {input.case} --out {params.outdir} {params.overrides} > {log} 2>&1"
+        "{params.python} -m cfddem run {input.case} --out {params.outdir} {params.overrides} > {log} 2>&1"
