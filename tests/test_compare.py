@@ -1,0 +1,138 @@
+"""Comparison metrics and Richardson estimates (analysis/compare.py).
+
+Truths: synthetic slug trajectories whose differences are known in closed form (a shifted, a
+scaled and a delayed copy of an analytic reference); sequences f(h) = f0 + C h^p with known order
+p and limit f0.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from analysis.compare import (agree_within_bands, common_grid, observed_order, richardson,
+                              slug_comparison, time_lag, trajectory_differences, uncertainty)
+from slugflow.runio import SLUG_COLUMNS
+
+CASE = {"forcing": {"mean_pressure_gradient_dyn_cm3": [0.0, 0.0, 100.0],   # flow along -z
+                    "gravity_cm_s2": [-981.0, 0.0, 0.0]},                 # up = +x
+        "events": []}
+U_INF, T_ACC = 12.0, 0.05          # cm/s, s: flow speed u(t) = U_INF (1 - exp(-t/T))
+RISE, T_RISE = 0.2, 0.1            # cm, s: com_x(t) = 0.5 + RISE (1 - exp(-t/T_RISE))
+T_END = 1.0
+
+
+def slug(t, delay=0.0, speed_scale=1.0, x_shift=0.0):
+    """Analytic slug series; `delay` shifts the whole motion later (at rest before)."""
+    s = np.clip(np.asarray(t, float) - delay, 0.0, None)
+    u = speed_scale * U_INF * (1 - np.exp(-s / T_ACC))
+    z = -speed_scale * U_INF * (s - T_ACC * (1 - np.exp(-s / T_ACC)))
+    x = 0.5 + RISE * (1 - np.exp(-s / T_RISE)) + x_shift
+    vx = RISE / T_RISE * np.exp(-s / T_RISE) * (s > 0)
+    df = pd.DataFrame({c: np.zeros(len(t)) for c in SLUG_COLUMNS})
+    df["t_s"] = t
+    df["com_x_cm"], df["com_y_cm"], df["com_z_cm"] = x, 0.4, 1.8 + z
+    df["vel_x_cm_s"], df["vel_y_cm_s"], df["vel_z_cm_s"] = vx, 0.0, -u
+    return df
+
+
+T_REF = np.linspace(0.0, T_END, 2001)      # 0.5 ms outputs
+T_TEST = np.linspace(0.0, T_END, 1001)     # 1 ms outputs: a different grid on purpose
+
+
+def test_common_grid_is_overlap_at_coarser_step():
+    t = common_grid(slug(np.linspace(0.1, 0.9, 81)), slug(T_REF))
+    assert t[0] == pytest.approx(0.1) and t[-1] == pytest.approx(0.9)
+    assert np.diff(t) == pytest.approx(np.full(80, 0.01))
+    with pytest.raises(ValueError, match="do not overlap"):
+        common_grid(slug(np.linspace(0, 1, 11)), slug(np.linspace(2, 3, 11)))
+
+
+def test_shifted_copy_gives_the_shift():
+    d = trajectory_differences(slug(T_TEST, x_shift=0.05), slug(T_REF))
+    assert d["com_x_cm"]["rms"] == pytest.approx(0.05, rel=1e-9)
+    assert d["com_x_cm"]["max"] == pytest.approx(0.05, rel=1e-9)
+    # scale "range" of the reference com_x is the rise over [0, 1] s
+    rng = RISE * (1 - math.exp(-T_END / T_RISE))
+    assert d["com_x_cm"]["rms_rel"] == pytest.approx(0.05 / rng, rel=1e-9)
+    # the 1 ms common grid falls on samples of both runs: the other trajectories agree exactly
+    for c in ("com_y_cm", "com_z_cm", "vel_x_cm_s", "vel_z_cm_s"):
+        assert d[c]["max"] < 1e-12
+    assert math.isnan(d["com_y_cm"]["rms_rel"])        # constant reference: no range to divide by
+
+
+def test_scaled_copy_gives_the_scale():
+    k = 0.8
+    test, ref = slug(T_TEST, speed_scale=k), slug(T_REF)
+    d = trajectory_differences(test, ref, scale="steady")
+    # vel_z difference = (k - 1) u(t): max at the end, |k - 1| U_INF (1 - e^{-20})
+    assert d["vel_z_cm_s"]["max"] == pytest.approx((1 - k) * U_INF, rel=1e-6)
+    assert d["vel_z_cm_s"]["max_rel"] == pytest.approx(1 - k, rel=1e-6)   # steady |u| = U_INF
+    t = T_TEST
+    rms = (1 - k) * U_INF * math.sqrt(np.mean((1 - np.exp(-t / T_ACC)) ** 2))
+    assert d["vel_z_cm_s"]["rms"] == pytest.approx(rms, rel=1e-6)
+    s = slug_comparison(test, ref, CASE)
+    assert s["steady_speed_ratio"] == pytest.approx(k, rel=1e-9)
+    # scaling keeps the timing; the two output grids (1 ms, 0.5 ms) interpolate the exponential
+    # differently by < dt^2 / (8 T) = 2.5e-6 s
+    assert s["time_to_90pct_diff_s"] == pytest.approx(0.0, abs=5e-6)
+    assert s["com_up_change_diff_cm"] == pytest.approx(0.0, abs=1e-12)
+
+
+def test_delayed_copy_gives_the_delay():
+    tau = 0.0373                        # not a multiple of either output interval
+    test, ref = slug(T_TEST, delay=tau), slug(T_REF)
+    s = slug_comparison(test, ref, CASE)
+    # time to 90 % of the steady speed: T ln 10 in both, shifted by tau; linear interpolation
+    # between 1 ms samples of an exponential: error < (dt)^2 / (8 T) ~ 3e-6 s
+    assert s["phases"][0]["time_to_90pct_ref_s"] == pytest.approx(T_ACC * math.log(10), abs=1e-5)
+    assert s["time_to_90pct_diff_s"] == pytest.approx(tau, abs=1e-5)
+    assert s["steady_speed_ratio"] == pytest.approx(1.0, abs=1e-6)
+    # final rise of the centre of mass: RISE (1 - e^{-(1 - tau)/T}) against RISE (1 - e^{-1/T})
+    exact = RISE * (math.exp(-T_END / T_RISE) - math.exp(-(T_END - tau) / T_RISE))
+    assert s["com_up_final_change_diff_cm"] == pytest.approx(exact, rel=1e-6, abs=1e-12)
+    assert time_lag(test, ref, "vel_z_cm_s", max_lag_s=0.1) == pytest.approx(tau, abs=2e-4)
+    assert time_lag(ref, test, "com_x_cm", max_lag_s=0.1) == pytest.approx(-tau, abs=2e-4)
+
+
+def test_bad_scale_names_the_choices():
+    with pytest.raises(ValueError, match="scale = 'mean'"):
+        trajectory_differences(slug(T_TEST), slug(T_REF), scale="mean")
+
+
+# ---------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("p", [1.0, 1.7, 2.0])
+def test_richardson_recovers_order_and_limit(p):
+    f0, C, r = 2.0, 0.3, 2.0
+    f = [f0 + C * h ** p for h in (0.4, 0.2, 0.1)]          # coarse -> fine
+    assert observed_order(*f, r) == pytest.approx(p, rel=1e-10)
+    u = uncertainty(f, r, assumed_order=2.0)
+    assert u["order_source"] == "observed"
+    assert u["extrapolated"] == pytest.approx(f0, rel=1e-12)
+    # band = 1.25 x the exact error of the finest level (the estimate is exact here)
+    assert u["band"] == pytest.approx(1.25 * C * 0.1 ** p, rel=1e-9)
+    two = richardson(f[1], f[2], r, p)
+    assert two["extrapolated"] == pytest.approx(f0, rel=1e-12)
+    assert two["error_fine"] == pytest.approx(-C * 0.1 ** p, rel=1e-9)
+
+
+def test_non_monotone_levels_fall_back_to_assumed_order():
+    f = [1.0, 1.2, 1.1]                                      # oscillating
+    assert math.isnan(observed_order(*f, 2.0))
+    u = uncertainty(f, 2.0, assumed_order=2.0)
+    assert u["order_source"] == "assumed" and u["safety"] == 3.0
+    assert u["band"] == pytest.approx(3.0 * 0.1 / 3.0)      # Fs |f_f - f_m| / (r^p - 1)
+    with pytest.raises(ValueError, match="refinement ratio"):
+        observed_order(1.0, 2.0, 3.0, 1.0)
+    with pytest.raises(ValueError, match="2 or 3"):
+        uncertainty([1.0], 2.0, 2.0)
+
+
+def test_agreement_within_combined_band():
+    assert agree_within_bands(1.0, 0.1, 1.25, 0.2)["agree"] is True          # 0.25 <= 0.3
+    assert agree_within_bands(1.0, 0.1, 1.35, 0.2)["agree"] is False         # 0.35 > 0.3
+    q = agree_within_bands(1.0, 0.3, 1.45, 0.4, combine="quadrature")
+    assert q["combined_band"] == pytest.approx(0.5) and q["agree"] is True
+    assert agree_within_bands(1.0, 0.3, 1.55, 0.4, combine="quadrature")["agree"] is False
