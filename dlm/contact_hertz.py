@@ -31,6 +31,11 @@ Explicit-integration limits: resolve the contact time (``contact_time``; use sub
 t_c/50) and keep the sub-step below 2 v_reg m/(mu F_n) (friction dashpot; for a particle resting
 under g that is 2 v_reg/(mu g)); ``max_substep`` returns the smaller of the two.
 
+``predict_hertz`` is the thesis's eq. 29 sub-stepping (dlm/collisions.py ``predict``) with this
+velocity-dependent law: forces at (X, U, W) and at the predicted (X*, U*, W*), and the angular
+velocity advanced by the contact torques through the same excess moment of inertia
+(2/5) m_excess R^2 as the excess mass.
+
 Units CGS: cm, g, s, dyn, dyn/cm^2.
 """
 from __future__ import annotations
@@ -40,7 +45,7 @@ import numbers
 
 import numpy as np
 
-from dlm.collisions import CollisionModel, _Box, _as_state
+from dlm.collisions import CollisionModel, _Box, _as_state, _check_step
 from dlm.contact_kernels import hertz_kernel
 
 SQRT_5_6 = math.sqrt(5.0 / 6.0)
@@ -155,3 +160,39 @@ def make_hertz_model(case, softening=None, v_reg_cm_s=1.0e-2) -> HertzContact:
     walls = [b == "wall" for b in case["domain"]["boundaries"]]
     return HertzContact(case["domain"]["size_cm"], walls, c["young_modulus_dyn_cm2"] * softening,
                         c["poisson_ratio"], c["restitution"], c["friction"], v_reg_cm_s=v_reg_cm_s)
+
+
+def predict_hertz(model, X, U, W, R, g, m_excess, dt, K, free):
+    """Thesis eq. 29 with the Hertz law: K Heun sub-steps (tau = dt/K) of
+
+        m dU/dt = m g + F(X, U, W),   I dW/dt = T(X, U, W),   dX/dt = U,   I = (2/5) m R^2,
+
+    with m = m_excess:  U* = U + (g + F/m) tau, W* = W + T/I tau, X* = X + (U + U*)/2 tau,
+    then U' = U + (g + (F + F*)/2/m) tau, W' = W + (T + T*)/2/I tau, X <- X + (U + U')/2 tau, where
+    F*, T* are evaluated at (X*, U*, W*).  Non-free particles keep X, U, W (they still push the free
+    ones).  tau must resolve the contact (``HertzContact.max_substep``).  Returns (U, X, W)."""
+    X, U, R, m, free, K = _check_step(X, U, R, m_excess, dt, K, free)
+    W = np.ascontiguousarray(W, dtype=np.float64)
+    if W.shape != X.shape:
+        raise ValueError(f"predict_hertz: W must be (N, 3), got {W.shape}")
+    g = np.asarray(g, dtype=np.float64).reshape(3)
+    tau = dt / K
+    gf = np.where(free[:, None], g[None, :], 0.0)
+    m_safe = np.where(m > 0, m, 1.0)                 # non-free particles may have m <= 0
+    inv_m = np.where(free, 1.0 / m_safe, 0.0)[:, None]
+    inv_i = np.where(free, 1.0 / (0.4 * m_safe * R ** 2), 0.0)[:, None]
+    move = 0.5 * tau * free[:, None]
+    X, U, W = X.copy(), U.copy(), W.copy()
+    F, T = model._evaluate(X, U, W, R, m_safe)
+    for _ in range(K):
+        a, al = F * inv_m, T * inv_i
+        U_star = U + (gf + a) * tau
+        W_star = W + al * tau
+        X_star = X + (U + U_star) * move
+        F_star, T_star = model._evaluate(X_star, U_star, W_star, R, m_safe)
+        U_new = U + (gf + 0.5 * (a + F_star * inv_m)) * tau
+        W = W + 0.5 * (al + T_star * inv_i) * tau
+        X = X + (U + U_new) * move
+        U = U_new
+        F, T = model._evaluate(X, U, W, R, m_safe)
+    return U, X, W

@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 from dlm.collisions import ThesisRepulsion
-from dlm.contact_hertz import HertzContact, damping_factor, make_hertz_model
+from dlm.contact_hertz import HertzContact, damping_factor, make_hertz_model, predict_hertz
 
 E_YOUNG = 5.0e7          # dyn/cm^2 (case-file default)
 NU = 0.3
@@ -151,6 +151,37 @@ def test_sliding_sphere_decelerates_at_mu_g_then_rolls_at_five_sevenths():
     assert decel == pytest.approx(mu * G, rel=0.02)
     assert U1[0, 2] == pytest.approx(5 / 7 * v0, rel=0.01)
     # rolling without slip: the contact point X - R e_x moves at U + R w_y e_z = 0
+    assert -W1[0, 1] * R0 == pytest.approx(U1[0, 2], rel=0.01)
+
+
+def test_substepped_predictor_resolves_a_bounce_inside_one_fluid_step():
+    """predict_hertz (eq. 29 sub-steps): one step dt = 3 t_c with K = 600 takes a sphere through
+    a whole wall impact (no gravity): it leaves at e v_in and is back at the wall's contact
+    distance plus the flight after separation; a fixed particle stays put."""
+    e, v = 0.6, 10.0
+    mdl = model(e)
+    tc = mdl.contact_time(R0, M0, v)
+    X = np.array([[R0, 1.0, 1.0], [1.5, 1.0, 1.0]])
+    U = np.array([[-v, 0, 0], [0.0, 0, 0]])
+    R = np.full(2, R0)
+    m = np.array([M0, -1.0])                            # fixed particle: mass not used
+    free = np.array([True, False])
+    U1, X1, W1 = predict_hertz(mdl, X, U, np.zeros((2, 3)), R, [0, 0, 0], m, 3 * tc, 600, free)
+    assert U1[0, 0] == pytest.approx(e * v, rel=0.01)
+    assert U1[0, 1:] == pytest.approx([0, 0], abs=1e-12) and np.all(W1 == 0)
+    assert X1[1] == pytest.approx(X[1], abs=0) and U1[1] == pytest.approx(U[1], abs=0)
+    _, t_c = wall_bounce(mdl, v)
+    assert X1[0, 0] == pytest.approx(R0 + e * v * (3 * tc - t_c), rel=0.01)
+
+    # and with friction: the sub-stepped predictor also carries the torques (5/7 rolling speed)
+    mdl = model(0.9, mu=0.3)
+    delta0 = (3 * M0 * G / (4 * mdl.yeff * math.sqrt(R0))) ** (2 / 3)
+    X = np.array([[R0 - delta0, 1.0, 1.0]])
+    U = np.array([[0.0, 0.0, 20.0]])
+    t_slide = 2 * 20.0 / (7 * 0.3 * G)
+    U1, _, W1 = predict_hertz(mdl, X, U, np.zeros((1, 3)), np.array([R0]), [-G, 0, 0],
+                              np.array([M0]), 1.5 * t_slide, 15000, np.array([True]))
+    assert U1[0, 2] == pytest.approx(5 / 7 * 20.0, rel=0.01)
     assert -W1[0, 1] * R0 == pytest.approx(U1[0, 2], rel=0.01)
 
 
