@@ -103,7 +103,9 @@ def check_smoke_outputs(repo: Path, simulator_label: str):
             assert png.read_bytes()[:4] == b"\x89PNG" and png.stat().st_size > 10_000
     for case in ("C", "D"):
         info = json.loads((res / "dlm" / case / "run.json").read_text())
-        assert [e["time_s"] for e in info["case"]["events"]] == pytest.approx([0.402 * 0.03 / 0.8])
+        full = yaml.safe_load((repo / "cases" / f"{case}.yaml").read_text())
+        scale = 0.03 / full["run"]["end_time_s"]    # the smoke profile squeezes the events into 0.03 s
+        assert [e["time_s"] for e in info["case"]["events"]] == pytest.approx([0.402 * scale])
     summary = pd.read_csv(res / "summary.csv")
     assert sorted(summary["case"]) == sorted(CASES)
     assert set(summary["simulator"]) == {simulator_label}
