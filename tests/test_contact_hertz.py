@@ -10,6 +10,7 @@ velocity-dependent forces use the half-step velocity: O(dt/t_c) ~ 1e-3 error).
 from __future__ import annotations
 
 import ctypes
+import itertools
 import math
 import re
 import shutil
@@ -200,6 +201,71 @@ def test_elastic_forces_by_hand_and_reuse_of_geometry():
     assert F[2] == pytest.approx([fw, 0, 0], rel=1e-12, abs=1e-9)
     ref = ThesisRepulsion(BOX, [True, False, False], 0.01, 1.0, 1.0)
     assert mdl.min_gap(X, R) == pytest.approx(ref.min_gap(X, R), abs=1e-15)
+
+
+def _brute_force(mdl, X, U, W, R, m, box, periodic):
+    """All pairs x images (-1, 0, 1 periods along periodic axes) plus walls, written out in numpy."""
+    n = len(R)
+    F, T = np.zeros((n, 3)), np.zeros((n, 3))
+    shifts = [np.array(k) * box for k in itertools.product(*[(-1, 0, 1) if p else (0,)
+                                                              for p in periodic])]
+
+    def add(i, j, nv, delta, reff, meff, vrel):
+        sn = 2 * mdl.yeff * math.sqrt(reff * delta)
+        vn = vrel @ nv
+        fn = 2 / 3 * sn * delta - mdl.damping * math.sqrt(sn * meff) * vn
+        vt = vrel - vn * nv
+        ft = -mdl.friction * max(fn, 0) * vt / math.sqrt(vt @ vt + mdl.v_reg ** 2)
+        F[i] += fn * nv + ft
+        T[i] += np.cross(-R[i] * nv, ft)
+        if j is not None:
+            F[j] -= fn * nv + ft
+            T[j] += np.cross(R[j] * nv, -ft)
+
+    for i in range(n):
+        for j in range(i + 1, n):
+            base = X[i] - X[j]
+            base = base - box * periodic * np.round(base / box)       # minimum image
+            for sh in shifts:
+                d = base + sh
+                dist = np.linalg.norm(d)
+                if dist < R[i] + R[j]:
+                    nv = d / dist
+                    vrel = (U[i] + np.cross(W[i], -R[i] * nv)) - (U[j] + np.cross(W[j], R[j] * nv))
+                    add(i, j, nv, R[i] + R[j] - dist, R[i] * R[j] / (R[i] + R[j]),
+                        m[i] * m[j] / (m[i] + m[j]), vrel)
+        for a in range(3):
+            if periodic[a]:
+                continue
+            for dist, sign in ((X[i, a], 1.0), (box[a] - X[i, a], -1.0)):
+                if dist < R[i]:
+                    nv = np.zeros(3)
+                    nv[a] = sign
+                    add(i, None, nv, R[i] - dist, R[i], m[i], U[i] + np.cross(W[i], -R[i] * nv))
+    return F, T
+
+
+@pytest.mark.parametrize("box", [[1.0, 0.5, 1.2], [1.0, 0.3, 3.0]])
+def test_cell_list_matches_brute_force(box):
+    """Dense random packing with overlaps, random velocities and spins: the kernel's cell-list
+    search (a box 0.3 cm wide gives fewer than 3 cells along y) equals an all-pairs sum."""
+    rng = np.random.default_rng(7)
+    box = np.array(box)
+    periodic = np.array([False, True, True])
+    n = 60
+    R = rng.uniform(0.06, 0.1, n)
+    X = rng.uniform(0, 1, (n, 3)) * box
+    X[:, 1] += box[1] * rng.integers(-2, 3, n)           # unwrapped positions
+    U = rng.normal(0, 5, (n, 3))
+    W = rng.normal(0, 50, (n, 3))
+    m = RHO * 4 / 3 * math.pi * R ** 3
+    mdl = HertzContact(box, [True, False, False], E_YOUNG, NU, 0.7, 0.4)
+    F, T = mdl.forces_with_velocities(X, U, R, m, W)
+    Fb, Tb = _brute_force(mdl, X, U, W, R, m, box, periodic)
+    assert np.count_nonzero(np.abs(Fb).sum(1)) > n // 2       # many contacts really tested
+    scale = np.abs(Fb).max()
+    assert np.abs(F - Fb).max() <= 1e-12 * scale
+    assert np.abs(T - Tb).max() <= 1e-12 * scale * R.max()
 
 
 def test_damping_factor_zero_when_elastic_and_bad_inputs():
