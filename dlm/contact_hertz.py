@@ -36,6 +36,12 @@ velocity-dependent law: forces at (X, U, W) and at the predicted (X*, U*, W*), a
 velocity advanced by the contact torques through the same excess moment of inertia
 (2/5) m_excess R^2 as the excess mass.
 
+Wiring (``dlm.collision.model: hertz``): build with ``make_hertz_model(case)``; in the step call
+``U_half, X_half, W_half = predict_hertz(model, X, U, W, R, g, m_pred, dt, K, free)`` in place of
+``predict`` and pass W_half to the constraint as W_pred; use K >= ceil(dt / model.max_substep(R,
+m_pred, v_max)); only the 'trapezoid' position update (eq. 31's extra term would use the elastic
+``forces`` only).  ``forces``/``min_gap`` keep the CollisionModel interface.
+
 Units CGS: cm, g, s, dyn, dyn/cm^2.
 """
 from __future__ import annotations

@@ -336,6 +336,7 @@ run {n}
 """
 
 
+@pytest.mark.cfddem
 @pytest.mark.skipif(not _liggghts_available(),
                     reason="LIGGGHTS not installed (libliggghts.so.3 / liggghts executable)")
 def test_binary_collision_matches_liggghts(tmp_path):
