@@ -185,7 +185,10 @@ def make_collision_model(case, grid_h) -> CollisionModel:
         return NoCollisions(box, walls)
     if col["model"] == "thesis":
         return ThesisRepulsion(box, walls, col["range_h"] * grid_h, col["eps_p"], col["eps_w"])
-    raise ValueError(f"key 'dlm.collision.model' = {col['model']!r}: expected 'thesis' or 'none'")
+    if col["model"] == "hertz":
+        from dlm.contact_hertz import make_hertz_model      # imports this module
+        return make_hertz_model(case)
+    raise ValueError(f"key 'dlm.collision.model' = {col['model']!r}: expected thesis, hertz or none")
 
 
 # ----------------------------------------------------------------------------------------------

@@ -37,6 +37,7 @@ from slugflow.case import flow_axis, particle_positions
 from . import operators as ops
 from .collisions import make_collision_model, predict, update_positions
 from .constraint import RigidBodyConstraint
+from .contact_hertz import HertzContact, predict_hertz
 from .events import Forcing
 from .fastsolve import HelmholtzSolver, PoissonSolver
 from .geometry import indicator_field, sphere_volume
@@ -98,6 +99,7 @@ class Simulation:
         self.collisions = make_collision_model(case, g.h)
         self.K = case["dlm"]["collision"]["substeps"]
         self.position_update = case["dlm"]["collision"]["position_update"]
+        self.hertz = isinstance(self.collisions, HertzContact)
         self.constraint = RigidBodyConstraint(g, self.R, case["dlm"]["indicator_width_h"],
                                               memory=case["dlm"]["multiplier_memory"],
                                               offset_h=case["dlm"]["footprint_offset_h"])
@@ -168,11 +170,20 @@ class Simulation:
         if len(self.X):
             rho_p, m_pred = self.particle_masses()
             grav = f.gravity
-            U_half, X_half = predict(self.collisions, self.X, self.U, self.R, grav, m_pred, dt,
-                                     self.K, self.free)
+            if self.hertz:
+                # damped Hertz contacts with friction: sub-steps must resolve the contact time
+                v_max = 2.0 * float(np.max(np.abs(self.U))) + 1.0
+                tau = self.collisions.max_substep(self.R, m_pred, v_max, float(np.linalg.norm(grav)))
+                K = max(self.K, int(math.ceil(dt / tau)))
+                U_half, X_half, W_half = predict_hertz(self.collisions, self.X, self.U, self.W, self.R,
+                                                       grav, m_pred, dt, K, self.free)
+            else:
+                U_half, X_half = predict(self.collisions, self.X, self.U, self.R, grav, m_pred, dt,
+                                         self.K, self.free)
+                W_half = self.W
             t4 = tm()
             U_new, W_new, self.impulse = self.constraint.apply(
-                u, X_half, U_half, self.W, rho_p, self.rho_l, self.free, self.U_set, dt)
+                u, X_half, U_half, W_half, rho_p, self.rho_l, self.free, self.U_set, dt)
             t5 = tm()
             if self.position_update == "thesis":
                 X_new = update_positions(self.collisions, self.X, self.U, U_new, self.R, m_pred, dt,

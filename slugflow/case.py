@@ -106,7 +106,9 @@ SCHEMA = {
         "multiplier_memory": F("bool", default=True,
                                doc="apply the last constraint multiplier as a body force (dlm/constraint.py)"),
         "collision": {
-            "model": F("str", default="thesis", choices=("thesis", "none")),
+            # thesis: eqs 12-13 repulsion; hertz: the matched contact law of the CFD-DEM reference
+            # (contact: section; dlm/contact_hertz.py); none: no collision force
+            "model": F("str", default="thesis", choices=("thesis", "hertz", "none")),
             "range_h": F("float", default=1.5, unit="h", positive=True),
             "eps_w": F("float", default=1.0e-5, unit="cm^3/dyn", positive=True),
             "eps_p": F("float", default=2.0e-5, unit="cm^3/dyn", positive=True),

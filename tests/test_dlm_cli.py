@@ -36,16 +36,18 @@ def args_for(out, end, extra=()):
     ("particles.arrangement.spacing_cm=[0.28,0.15,0.28]", "overlaps particle"),
     ("domain.boundaries=[wall,periodic,slip]", "'domain.boundaries'"),
     ("run.end_time_s=0", "'run.end_time_s' = 0.0 s: must be > 0"),
+    ("dlm.collision.model=hertz & dlm.collision.position_update=thesis", "'dlm.collision.position_update'"),
 ])
 def test_bad_input_one_line_error_nothing_written(tmp_path, capsys, override, needle):
     out = tmp_path / "run"
-    rc = main(["run", str(CASE_A), "--out", str(out), "--set", override])
+    sets = [a for o in override.split(" & ") for a in ("--set", o)]
+    rc = main(["run", str(CASE_A), "--out", str(out)] + sets)
     err = capsys.readouterr().err.strip()
     assert rc == 2
     assert needle in err, err
     assert len(err.splitlines()) == 1
     assert not out.exists()
-    assert main(["check", str(CASE_A), "--set", override]) == 2
+    assert main(["check", str(CASE_A)] + sets) == 2
 
 
 def test_unknown_key_in_file(tmp_path, capsys):
@@ -53,6 +55,13 @@ def test_unknown_key_in_file(tmp_path, capsys):
     bad.write_text(CASE_A.read_text() + "\nsolver: fast\n")
     assert main(["check", str(bad)]) == 2
     assert "key 'solver'" in capsys.readouterr().err
+
+
+def test_hertz_contact_runs(tmp_path):
+    """The matched-contact model (dlm/contact_hertz.py) plugs into the integrator."""
+    assert main(args_for(tmp_path / "h", 0.004, ["dlm.collision.model=hertz"])) == 0
+    slug = pd.read_csv(tmp_path / "h" / "slug.csv")
+    assert np.isfinite(slug.to_numpy()).all() and (slug["vel_z_cm_s"].iloc[-1] < 0)
 
 
 def test_check_prints_reynolds(capsys):
