@@ -91,7 +91,9 @@ def test_current_height_binning_differs_when_layers_cross(tmp_path):
 
 def test_event_phases(tmp_path):
     # D: speeds cut to 20 % at the event, approached with tau_e = 0.02 s
-    synthetic.write_run(tmp_path, case("D"), SPEEDS, RISES, TAU, event_factor=0.2, tau_event=0.02)
+    # run to 0.8 s (independent of the case file's length) so the post-event window is settled
+    synthetic.write_run(tmp_path, case("D", **{"run.end_time_s": 0.8}), SPEEDS, RISES, TAU, event_factor=0.2,
+                        tau_event=0.02)
     m = metrics.run_metrics(load_run(tmp_path))
     pre, post = m["phases"]
     assert pre["t_end_s"] == post["t_start_s"] == 0.402
