@@ -87,10 +87,15 @@ def _evaluate(m: dict) -> list[dict]:
                          None if v is None else [round(x, 4) for x in v],
                          None if v is None else v[0] < v[1] < v[2]))
         r = _get(m, c, "layer_up_change_cm")
-        rows.append(_row(1, c, "rise in x of bottom / top layer by the end of the first phase (cm)",
-                         f"bottom |rise| <= R/2 = {R_CM / 2} cm and bottom < top",
+        rows.append(_row(1, c, "rise in x of the bottom layer by the end of the first phase (cm)",
+                         f"|rise| <= R/2 = {R_CM / 2} cm (little to no lift)",
+                         None if r is None else round(r[0], 4),
+                         None if r is None else abs(r[0]) <= R_CM / 2))
+        # thesis 5.2: the top particles 'have a greater tendency to lift up'
+        rows.append(_row(1, c, "rise in x of bottom / top layer by the end of the first phase (cm) "
+                         "(thesis 5.2: top particles 'have a greater tendency to lift up')", "bottom < top",
                          None if r is None else [round(r[0], 4), round(r[-1], 4)],
-                         None if r is None else (abs(r[0]) <= R_CM / 2 and r[0] < r[-1])))
+                         None if r is None else r[0] < r[-1]))
     # 2. compact packing (B, gradient 200) vs A (100): speed per unit gradient lower
     ua, ub = _get(m, "A", "slug_speed_steady_cm_s"), _get(m, "B", "slug_speed_steady_cm_s")
     ga, gb = _get(m, "A", "gradient_dyn_cm3"), _get(m, "B", "gradient_dyn_cm3")

@@ -219,3 +219,10 @@ def test_publish_copies_small_outputs_only(tmp_path, run_a):
     readme = (tmp_path / "pub" / "README.md").read_text()
     # one row per run: simulator folder, case, ..., synthetic flag from run.json
     assert "| dlm | A |" in readme and readme.rstrip().endswith("| True |")
+
+
+def test_claim_one_separates_bottom_lift_from_top_lift():
+    m = thesis_like()
+    m["A"]["layer_up_change_cm"] = [0.01, -0.05, -0.06]     # bottom hardly moves, top settles
+    rows = [r for r in claims.evaluate(m) if r["cases"] == "A"]
+    assert [r["holds"] for r in rows] == ["yes", "yes", "no"]

@@ -110,7 +110,7 @@ def check_smoke_outputs(repo: Path, simulator_label: str):
     assert sorted(summary["case"]) == sorted(CASES)
     assert set(summary["simulator"]) == {simulator_label}
     claims = pd.read_csv(res / "claims.csv", keep_default_na=False)   # keep "n/a" as text
-    assert len(claims) == 16 and set(claims["holds"]) <= {"yes", "no", "n/a"}
+    assert len(claims) == 18 and set(claims["holds"]) <= {"yes", "no", "n/a"}
     assert (res / "claims.md").read_text().count("\n|") >= len(claims)
     html = (res / "index.html").read_text()
     for case in CASES:
