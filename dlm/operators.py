@@ -139,39 +139,58 @@ def advect_and_update(P, walls, h, N, N_old, a_new, a_old, dt, force, u):
     the ghost-padded copy P of u), stored in N, and in the same pass the explicit update
         u <- u - dt (a_new N + a_old N_old) + dt force
     (Adams-Bashforth 2 with variable step; a body force per component).  Wall faces of the
-    normal component get N = 0 and stay 0 in u."""
+    normal component get N = 0 and stay 0 in u.  The three components are written out so that
+    the inner loop over k has no branches."""
     n0, n1, n2 = N.shape[1], N.shape[2], N.shape[3]
     q = 0.25 / h
-    for a in range(3):
-        ax = 1 if a == 0 else 0
-        ay = 1 if a == 1 else 0
-        az = 1 if a == 2 else 0
-        fa = dt * force[a]
-        for i in prange(n0):
-            for j in range(n1):
-                for k in range(n2):
-                    if (a == 0 and walls[0] and i == 0) or (a == 1 and walls[1] and j == 0) \
-                            or (a == 2 and walls[2] and k == 0):
-                        N[a, i, j, k] = 0.0
-                        continue
-                    I, J, K = i + 1, j + 1, k + 1
-                    uc = P[a, I, J, K]
-                    up = P[a, I + ax, J + ay, K + az]
-                    um = P[a, I - ax, J - ay, K - az]
-                    acc = (uc + up) * (uc + up) - (um + uc) * (um + uc)
-                    for b in range(3):
-                        if b == a:
-                            continue
-                        bx = 1 if b == 0 else 0
-                        by = 1 if b == 1 else 0
-                        bz = 1 if b == 2 else 0
-                        ub_hi = P[b, I + bx, J + by, K + bz] + P[b, I + bx - ax, J + by - ay, K + bz - az]
-                        ub_lo = P[b, I, J, K] + P[b, I - ax, J - ay, K - az]
-                        acc += ub_hi * (uc + P[a, I + bx, J + by, K + bz]) \
-                            - ub_lo * (P[a, I - bx, J - by, K - bz] + uc)
+    f0, f1, f2 = dt * force[0], dt * force[1], dt * force[2]
+    for i in prange(n0):
+        I = i + 1
+        skip0 = walls[0] and i == 0
+        for j in range(n1):
+            J = j + 1
+            skip1 = walls[1] and j == 0
+            for k in range(n2):
+                K = k + 1
+                # component x at the low x-face of cell (i, j, k)
+                uc = P[0, I, J, K]
+                if skip0:
+                    N[0, i, j, k] = 0.0
+                else:
+                    acc = (uc + P[0, I + 1, J, K]) ** 2 - (P[0, I - 1, J, K] + uc) ** 2
+                    acc += (P[1, I, J + 1, K] + P[1, I - 1, J + 1, K]) * (uc + P[0, I, J + 1, K]) \
+                        - (P[1, I, J, K] + P[1, I - 1, J, K]) * (P[0, I, J - 1, K] + uc)
+                    acc += (P[2, I, J, K + 1] + P[2, I - 1, J, K + 1]) * (uc + P[0, I, J, K + 1]) \
+                        - (P[2, I, J, K] + P[2, I - 1, J, K]) * (P[0, I, J, K - 1] + uc)
                     n_new = acc * q
-                    N[a, i, j, k] = n_new
-                    u[a, i, j, k] = uc + fa - dt * (a_new * n_new + a_old * N_old[a, i, j, k])
+                    N[0, i, j, k] = n_new
+                    u[0, i, j, k] = uc + f0 - dt * (a_new * n_new + a_old * N_old[0, i, j, k])
+                # component y
+                uc = P[1, I, J, K]
+                if skip1:
+                    N[1, i, j, k] = 0.0
+                else:
+                    acc = (uc + P[1, I, J + 1, K]) ** 2 - (P[1, I, J - 1, K] + uc) ** 2
+                    acc += (P[0, I + 1, J, K] + P[0, I + 1, J - 1, K]) * (uc + P[1, I + 1, J, K]) \
+                        - (P[0, I, J, K] + P[0, I, J - 1, K]) * (P[1, I - 1, J, K] + uc)
+                    acc += (P[2, I, J, K + 1] + P[2, I, J - 1, K + 1]) * (uc + P[1, I, J, K + 1]) \
+                        - (P[2, I, J, K] + P[2, I, J - 1, K]) * (P[1, I, J, K - 1] + uc)
+                    n_new = acc * q
+                    N[1, i, j, k] = n_new
+                    u[1, i, j, k] = uc + f1 - dt * (a_new * n_new + a_old * N_old[1, i, j, k])
+                # component z
+                uc = P[2, I, J, K]
+                if walls[2] and k == 0:
+                    N[2, i, j, k] = 0.0
+                else:
+                    acc = (uc + P[2, I, J, K + 1]) ** 2 - (P[2, I, J, K - 1] + uc) ** 2
+                    acc += (P[0, I + 1, J, K] + P[0, I + 1, J, K - 1]) * (uc + P[2, I + 1, J, K]) \
+                        - (P[0, I, J, K] + P[0, I, J, K - 1]) * (P[2, I - 1, J, K] + uc)
+                    acc += (P[1, I, J + 1, K] + P[1, I, J + 1, K - 1]) * (uc + P[2, I, J + 1, K]) \
+                        - (P[1, I, J, K] + P[1, I, J, K - 1]) * (P[2, I, J - 1, K] + uc)
+                    n_new = acc * q
+                    N[2, i, j, k] = n_new
+                    u[2, i, j, k] = uc + f2 - dt * (a_new * n_new + a_old * N_old[2, i, j, k])
     return u
 
 
