@@ -18,6 +18,59 @@ from numba import njit
 
 
 @njit(cache=True)
+def build_cell_list(X, box, periodic, ncell, cutoff):
+    """Linked cell list: cell (N, 3) of every particle, head (per cell) / nxt (per particle) of
+    the lists, and mmax (3,): along a periodic axis with fewer than 3 cells, |dx0 + m L| < cutoff
+    needs |m| <= mmax (images to sum)."""
+    n = X.shape[0]
+    cell = np.empty((n, 3), np.int64)
+    size = np.empty(3)
+    for a in range(3):
+        size[a] = box[a] / ncell[a]
+    for i in range(n):
+        for a in range(3):
+            x = X[i, a]
+            if periodic[a]:
+                x = x - box[a] * math.floor(x / box[a])
+            c = int(x / size[a])
+            cell[i, a] = min(max(c, 0), ncell[a] - 1)
+    head = -np.ones(ncell[0] * ncell[1] * ncell[2], np.int64)
+    nxt = np.empty(n, np.int64)
+    for i in range(n):
+        c = (cell[i, 0] * ncell[1] + cell[i, 1]) * ncell[2] + cell[i, 2]
+        nxt[i] = head[c]
+        head[c] = i
+    mmax = np.zeros(3, np.int64)
+    for a in range(3):
+        if periodic[a] and ncell[a] < 3:
+            mmax[a] = int(cutoff / box[a]) + 1
+    return cell, head, nxt, mmax
+
+
+@njit(cache=True)
+def neighbour_cells(cell_i, ncell, periodic, nb, nnb):
+    """Neighbour cells of a particle's cell along each axis, without duplicates: nb[a, :nnb[a]]."""
+    for a in range(3):
+        c = cell_i[a]
+        m = ncell[a]
+        k = 0
+        if periodic[a] and m >= 3:
+            nb[a, 0] = (c - 1) % m
+            nb[a, 1] = c
+            nb[a, 2] = (c + 1) % m
+            k = 3
+        elif periodic[a]:                 # 1 or 2 cells: all of them
+            for q in range(m):
+                nb[a, k] = q
+                k += 1
+        else:
+            for q in range(max(c - 1, 0), min(c + 1, m - 1) + 1):
+                nb[a, k] = q
+                k += 1
+        nnb[a] = k
+
+
+@njit(cache=True)
 def repulsion_kernel(X, R, box, periodic, ncell, rng, inv_eps_p, inv_eps_w, F):
     """Fill F (N, 3) with eqs 12 + 13; return the smallest pair surface gap seen (inf if none).
 
@@ -36,54 +89,11 @@ def repulsion_kernel(X, R, box, periodic, ncell, rng, inv_eps_p, inv_eps_w, F):
         rmax = max(rmax, R[i])
     cutoff = 2.0 * rmax + rng
 
-    # --- cell of every particle, linked list head/next
-    cell = np.empty((n, 3), np.int64)
-    size = np.empty(3)
-    for a in range(3):
-        size[a] = box[a] / ncell[a]
-    for i in range(n):
-        for a in range(3):
-            x = X[i, a]
-            if periodic[a]:
-                x = x - box[a] * math.floor(x / box[a])
-            c = int(x / size[a])
-            cell[i, a] = min(max(c, 0), ncell[a] - 1)
-    ntot = ncell[0] * ncell[1] * ncell[2]
-    head = -np.ones(ntot, np.int64)
-    nxt = np.empty(n, np.int64)
-    for i in range(n):
-        c = (cell[i, 0] * ncell[1] + cell[i, 1]) * ncell[2] + cell[i, 2]
-        nxt[i] = head[c]
-        head[c] = i
-
-    # image counts along periodic axes with few cells: |dx0 + m L| < cutoff needs |m| <= mmax
-    mmax = np.zeros(3, np.int64)
-    for a in range(3):
-        if periodic[a] and ncell[a] < 3:
-            mmax[a] = int(cutoff / box[a]) + 1
-
+    cell, head, nxt, mmax = build_cell_list(X, box, periodic, ncell, cutoff)
     nb = np.empty((3, 3), np.int64)     # neighbour cells per axis (unique), at most 3 when ncell >= 3
     nnb = np.empty(3, np.int64)
     for i in range(n):
-        # neighbour cell lists along each axis, without duplicates
-        for a in range(3):
-            c = cell[i, a]
-            m = ncell[a]
-            k = 0
-            if periodic[a] and m >= 3:
-                nb[a, 0] = (c - 1) % m
-                nb[a, 1] = c
-                nb[a, 2] = (c + 1) % m
-                k = 3
-            elif periodic[a]:                 # 1 or 2 cells: all of them
-                for q in range(m):
-                    nb[a, k] = q
-                    k += 1
-            else:
-                for q in range(max(c - 1, 0), min(c + 1, m - 1) + 1):
-                    nb[a, k] = q
-                    k += 1
-            nnb[a] = k
+        neighbour_cells(cell[i], ncell, periodic, nb, nnb)
         for p0 in range(nnb[0]):
             for p1 in range(nnb[1]):
                 for p2 in range(nnb[2]):

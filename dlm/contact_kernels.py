@@ -16,7 +16,7 @@ import math
 import numpy as np
 from numba import njit
 
-from dlm.collision_kernels import _separation
+from dlm.collision_kernels import _separation, build_cell_list, neighbour_cells
 
 
 @njit(cache=True)
@@ -35,50 +35,12 @@ def hertz_kernel(X, U, W, R, m, box, periodic, ncell, yeff, damping, mu, v_reg, 
         rmax = max(rmax, R[i])
     cutoff = 2.0 * rmax
 
-    # --- linked cell list (cells at least `cutoff` wide, as in collision_kernels.py)
-    cell = np.empty((n, 3), np.int64)
-    size = np.empty(3)
-    for a in range(3):
-        size[a] = box[a] / ncell[a]
-    for i in range(n):
-        for a in range(3):
-            x = X[i, a]
-            if periodic[a]:
-                x = x - box[a] * math.floor(x / box[a])
-            c = int(x / size[a])
-            cell[i, a] = min(max(c, 0), ncell[a] - 1)
-    head = -np.ones(ncell[0] * ncell[1] * ncell[2], np.int64)
-    nxt = np.empty(n, np.int64)
-    for i in range(n):
-        c = (cell[i, 0] * ncell[1] + cell[i, 1]) * ncell[2] + cell[i, 2]
-        nxt[i] = head[c]
-        head[c] = i
-    mmax = np.zeros(3, np.int64)
-    for a in range(3):
-        if periodic[a] and ncell[a] < 3:
-            mmax[a] = int(cutoff / box[a]) + 1
-
+    # --- linked cell list (cells at least `cutoff` wide, shared with collision_kernels.py)
+    cell, head, nxt, mmax = build_cell_list(X, box, periodic, ncell, cutoff)
     nb = np.empty((3, 3), np.int64)
     nnb = np.empty(3, np.int64)
     for i in range(n):
-        for a in range(3):
-            c = cell[i, a]
-            mc = ncell[a]
-            k = 0
-            if periodic[a] and mc >= 3:
-                nb[a, 0] = (c - 1) % mc
-                nb[a, 1] = c
-                nb[a, 2] = (c + 1) % mc
-                k = 3
-            elif periodic[a]:
-                for q in range(mc):
-                    nb[a, k] = q
-                    k += 1
-            else:
-                for q in range(max(c - 1, 0), min(c + 1, mc - 1) + 1):
-                    nb[a, k] = q
-                    k += 1
-            nnb[a] = k
+        neighbour_cells(cell[i], ncell, periodic, nb, nnb)
         for p0 in range(nnb[0]):
             for p1 in range(nnb[1]):
                 for p2 in range(nnb[2]):
