@@ -2,9 +2,10 @@
 
     python bench/dlm_bench.py [--steps 200] [--threads 2] [--h 0.025]
 
-Runs case A (72 x 32 x 144 cells at h = R/4, 72 spheres) from a developed state, times the full
-step and its sub-steps, and, in the same process on the same grid, the bare fast solves of one
-step (3 Helmholtz + 1 Poisson), so the ratio is measured under the same machine load.
+Runs case A (72 x 32 x 144 cells at h = R/4, 72 spheres) after a warm-up, times each step and
+its sub-steps and, interleaved with the steps in the same process on the same grid, the bare fast
+solves of one step (3 Helmholtz + 1 Poisson), so that both see the same machine load; the ratio is
+that of the medians.
 """
 from __future__ import annotations
 
@@ -23,18 +24,13 @@ from slugflow.case import load_case  # noqa: E402
 from dlm.simulation import SUBSTEPS, Simulation  # noqa: E402
 
 
-def bare_solves(sim, reps):
+def bare_solves_once(sim, f, nu_dt):
     """Time of 3 Helmholtz + 1 Poisson solves on the simulation's grid (same solver objects)."""
-    f = [np.random.default_rng(c).standard_normal(sim.grid.n) for c in range(4)]
-    nu_dt = 1.0e-4
-    best = []
-    for _ in range(reps):
-        t0 = time.perf_counter()
-        for c in range(3):
-            sim.helmholtz[c].solve(f[c], nu_dt, out=f[c])
-        sim.poisson.solve(f[3], out=f[3])
-        best.append(time.perf_counter() - t0)
-    return float(np.median(best))
+    t0 = time.perf_counter()
+    for c in range(3):
+        sim.helmholtz[c].solve(f[c], nu_dt, out=f[c])
+    sim.poisson.solve(f[3], out=f[3])
+    return time.perf_counter() - t0
 
 
 def main():
@@ -50,22 +46,24 @@ def main():
     for _ in range(args.warmup):                          # JIT, caches, flow starts
         dt, _ = sim.time_step_limit()
         sim.step(dt)
-    t_solve_before = bare_solves(sim, 10)
+    # steps and bare solves interleaved, medians of each: robust to the load of a shared machine
+    f = [np.random.default_rng(c).standard_normal(sim.grid.n) for c in range(4)]
     sim.timers = dict.fromkeys(SUBSTEPS, 0.0)
-    t0 = time.perf_counter()
+    t_step, t_solve = [], []
     for _ in range(args.steps):
+        t0 = time.perf_counter()
         dt, _ = sim.time_step_limit()
         sim.step(dt)
-    wall = (time.perf_counter() - t0) / args.steps
-    t_solve_after = bare_solves(sim, 10)
-    t_solve = 0.5 * (t_solve_before + t_solve_after)
+        t_step.append(time.perf_counter() - t0)
+        t_solve.append(bare_solves_once(sim, f, 1.0e-4))
+    step, solve = float(np.median(t_step)), float(np.median(t_solve))
     tot = sum(sim.timers.values())
-    print(f"step (incl. dt and loop overhead): {1e3 * wall:8.2f} ms")
+    print(f"step (median, incl. dt and loop overhead): {1e3 * step:8.2f} ms  (mean {1e3 * np.mean(t_step):.2f})")
     for k in SUBSTEPS:
         print(f"  {k:<11s} {1e3 * sim.timers[k] / args.steps:8.2f} ms  {100 * sim.timers[k] / tot:5.1f} %")
-    print(f"bare fast solves (3 Helmholtz + 1 Poisson): {1e3 * t_solve:8.2f} ms "
-          f"(before {1e3 * t_solve_before:.2f}, after {1e3 * t_solve_after:.2f})")
-    print(f"ratio step / bare solves: {wall / t_solve:.2f}   (target <= 1.3)")
+    print(f"bare fast solves, 3 Helmholtz + 1 Poisson (median): {1e3 * solve:8.2f} ms  "
+          f"(mean {1e3 * np.mean(t_solve):.2f})")
+    print(f"ratio step / bare solves (medians, interleaved): {step / solve:.2f}   (target <= 1.3)")
     print(f"peak memory (max RSS): {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB "
           f"(target <= 1024 MB)")
     print(f"simulated time {sim.t:.4g} s, last dt {dt:.3g} s")
