@@ -7,7 +7,7 @@ cases: [A, B, C, D, E, F, G, A-duct]
 
 # simulators to run; add cfddem (rules in workflow/rules/cfddem.smk) to run the CFD-DEM reference:
 #   snakemake --cores 2 --config 'simulators=[dlm,cfddem]'
-simulators: [dlm]
+simulators: [dlm, cfddem]
 
 # threads given to one simulator run (capped by --cores)
 threads_per_run: 2

@@ -7,7 +7,8 @@
 # Mesh: the profile's `set: {cfddem.cell_size_cm: ...}` reaches cfddem like any case key; an optional
 # profile key cfddem_cell_size_cm (cm) does the same (needs config/schema.yaml to allow it).
 # Default: the case file's cfddem.cell_size_cm, 0.2 cm = one particle diameter.
-# cfddem_build has no conda env on purpose: it installs Debian packages (apt) and compiles.
+# cfddem_build installs Debian packages (apt) and compiles: its software environment is a Debian
+# bookworm system (the container directive documents it; it is used only with --use-singularity).
 
 CFDDEM_STAMP = "results/cfddem_build.stamp"
 
@@ -23,6 +24,8 @@ rule cfddem_build:
     benchmark:
         "benchmarks/cfddem/build.tsv"
     threads: 2
+    container:
+        "docker://debian:bookworm"
     shell:
         "bash cfddem/build.sh -j {threads} > {log} 2>&1 && cp cfddem/build/BUILD_OK {output}"
 
