@@ -153,3 +153,39 @@ def _separation(d, length, periodic):
     if periodic:
         return d - length * math.floor(d / length + 0.5)
     return d
+
+
+@njit(cache=True)
+def predict_kernel(X, U, R, gf, inv_m, move, tau, K, box, periodic, ncell, rng, inv_eps_p,
+                   inv_eps_w, X_out, U_out):
+    """Thesis eq. 29 sub-steps for the repulsion of eqs 12-13, in one compiled loop (the same
+    arithmetic as ``collisions.predict``): gf, inv_m, move are zero for non-free particles."""
+    n = X.shape[0]
+    F = np.empty((n, 3))
+    Xs = np.empty((n, 3))
+    Us = np.empty((n, 3))
+    for i in range(n):
+        for a in range(3):
+            X_out[i, a] = X[i, a]
+            U_out[i, a] = U[i, a]
+    repulsion_kernel(X_out, R, box, periodic, ncell, rng, inv_eps_p, inv_eps_w, F)
+    A = F.copy()
+    for i in range(n):
+        for a in range(3):
+            A[i, a] *= inv_m[i]
+    for k in range(K):
+        for i in range(n):
+            for a in range(3):
+                Us[i, a] = U_out[i, a] + (gf[i, a] + A[i, a]) * tau
+                Xs[i, a] = X_out[i, a] + (U_out[i, a] + Us[i, a]) * move[i]
+        repulsion_kernel(Xs, R, box, periodic, ncell, rng, inv_eps_p, inv_eps_w, F)
+        for i in range(n):
+            for a in range(3):
+                u_new = U_out[i, a] + (gf[i, a] + 0.5 * (A[i, a] + F[i, a] * inv_m[i])) * tau
+                X_out[i, a] = X_out[i, a] + (U_out[i, a] + u_new) * move[i]
+                U_out[i, a] = u_new
+        if k < K - 1:
+            repulsion_kernel(X_out, R, box, periodic, ncell, rng, inv_eps_p, inv_eps_w, F)
+            for i in range(n):
+                for a in range(3):
+                    A[i, a] = F[i, a] * inv_m[i]

@@ -18,7 +18,7 @@ import numbers
 
 import numpy as np
 
-from dlm.collision_kernels import repulsion_kernel
+from dlm.collision_kernels import predict_kernel, repulsion_kernel
 
 
 # ----------------------------------------------------------------------------------------------
@@ -155,6 +155,16 @@ class ThesisRepulsion(CollisionModel):
     def min_gap(self, X, R):
         return self.geometry.min_gap(X, R, self.range_cm)
 
+    def predict_compiled(self, X, U, R, gf, inv_m, move, tau, K):
+        """``predict``'s sub-step loop as one Numba kernel (same arithmetic, no Python per step)."""
+        self._forces_and_gap(X, R)                   # sets the cell layout for this N and max R
+        geo = self.geometry
+        X_out, U_out = np.empty_like(X), np.empty_like(X)
+        predict_kernel(X, np.ascontiguousarray(U), R, np.ascontiguousarray(gf), inv_m, move, tau, K,
+                       geo.box, geo.periodic, self._layout, self.range_cm, 1.0 / self.eps_p,
+                       1.0 / self.eps_w, X_out, U_out)
+        return U_out, X_out
+
 
 class NoCollisions(CollisionModel):
     """Zero forces.  With the box given, ``min_gap`` still reports the geometric gap."""
@@ -240,6 +250,8 @@ def predict(model, X, U, R, g, m_excess, dt, K, free):
     gf = np.where(free[:, None], g[None, :], 0.0)       # gravity on free particles only
     inv_m = np.where(free, 1.0 / np.where(free, m, 1.0), 0.0)[:, None]   # 0: not free
     move = 0.5 * tau * free[:, None]          # non-free particles keep X (and U: gf, a are 0)
+    if isinstance(model, ThesisRepulsion) and len(R):
+        return model.predict_compiled(X, U, R, gf, inv_m[:, 0], move[:, 0], tau, K)
     force = _force_fn(model)
     X = X.copy()
     U = U.copy()
