@@ -7,12 +7,10 @@ import os
 import platform
 import shutil
 import subprocess
-import sys
 import time
 from pathlib import Path
 
 from slugflow import runio
-from slugflow.case import CaseError
 
 from cfddem import build_info, casegen, postprocess
 

@@ -20,7 +20,6 @@ import base64
 import io
 import json
 import math
-import os
 import sys
 import time
 import xml.etree.ElementTree as ET

@@ -7,7 +7,6 @@ uninterrupted run bit for bit (same thread count assumed).
 from __future__ import annotations
 
 import math
-import os
 import sys
 import time
 from pathlib import Path

@@ -27,7 +27,6 @@ import json
 import math
 import os
 import time
-from pathlib import Path
 
 import numpy as np
 

@@ -1,7 +1,6 @@
 """dlm command line: bad input gets a one-line error and writes nothing; resume reproduces an
 uninterrupted run bit for bit; the run directory holds every promised output."""
 import json
-import shutil
 from pathlib import Path
 
 import numpy as np
