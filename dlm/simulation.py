@@ -2,7 +2,8 @@
 
 Step n -> n+1 (dt adaptive from a CFL number):
   1. advection + body force, explicit: u* = u^n - dt AB2[(u.grad)u] - dt grad(p_mean)/rho_L
-     (thesis eq. 28's advection; Adams-Bashforth 2 with variable step, centred fluxes)
+     (thesis eq. 28's advection; Adams-Bashforth 2 with variable step, centred fluxes), plus the
+     multipliers of the last constraint step as a body force (constraint.py, "memory")
   2. viscous step, implicit (backward Euler), one fast direct Helmholtz solve per component
      (eq. 27's viscous part, alpha + beta = 1, gamma = 0)
   3. pressure projection, one fast direct Poisson solve: div u = 0 to round-off (eq. 27)
