@@ -1,4 +1,5 @@
-# slugflow pipeline: simulate -> analyse -> figures per case, then summary, thesis claims, index.
+# slugflow pipeline: simulate -> analyse -> figures per case, then summary, thesis claims, index,
+# dlm vs cfddem per case (results/compare/<case>/) and the single report (results/report.md, .html).
 #   snakemake --cores 2                          full profile, every case (results/)
 #   snakemake --cores 2 --config profile=smoke   smoke profile (results/smoke/)
 #   snakemake --cores 2 results/dlm/C/slug.csv   one case, one step (full profile); other per-case targets:
@@ -35,6 +36,9 @@ if "cfddem" in SIMULATORS:
     include: "workflow/rules/cfddem.smk"
 
 
+include: "workflow/rules/report.smk"
+
+
 wildcard_constraints:
     sim="|".join(SIMULATORS),
     case="|".join(re.escape(c) for c in CASES),
@@ -46,3 +50,4 @@ rule all:
         f"{RES}/index.html",
         f"{RES}/summary.csv",
         f"{RES}/claims.csv",
+        f"{RES}/report.md",

@@ -6,6 +6,9 @@
   claims  --profile P --csv C --md M M1.json..  thesis claims table
   walls   PLANE_RUN DUCT_RUN --png --csv --md   side-wall effect (A against A-duct)
   publish RESULTS DEST --profile P              copy the small outputs for committing (docs/results)
+  compare TEST_RUN REF_RUN OUTDIR [--test2 RUN --order-test P] [--ref2 RUN --order-ref P]
+                                                dlm vs cfddem for one case (analysis.crossval)
+  report  --out report.md --results RES ...     the single report (analysis.report)
   index   --out index.html [--summary C] [--claims C] [--walls C] PNG..
 Errors: one line on stderr, exit status 1, no output written.
 """
@@ -58,6 +61,19 @@ def _index(a):
     write_index(a.out, a.figures, a.summary, a.claims, a.walls, a.title)
 
 
+def _compare(a):
+    from .crossval import write_comparison
+    from .runs import load_run
+    orders = {k: v for k, v in (("test", a.order_test), ("ref", a.order_ref)) if v is not None}
+    write_comparison(load_run(a.test), load_run(a.ref), a.outdir,
+                     load_run(a.test2) if a.test2 else None, load_run(a.ref2) if a.ref2 else None, orders)
+
+
+def _report(a):
+    from .report import write_report
+    write_report(a.out, a.results, a.profile, a.readme, a.compare, a.claims, a.figures)
+
+
 def _publish(a):
     from .publish import publish
     publish(a.results, a.dest, a.profile)
@@ -86,6 +102,19 @@ def main(argv=None):
     p.add_argument("--title", default="slugflow results")
     p.add_argument("figures", nargs="*")
     p.set_defaults(f=_index)
+    p = sub.add_parser("compare")
+    p.add_argument("test"); p.add_argument("ref"); p.add_argument("outdir")
+    p.add_argument("--test2"); p.add_argument("--ref2")
+    p.add_argument("--order-test", type=float, help="assumed order of the test run's error in h")
+    p.add_argument("--order-ref", type=float, help="assumed order of the reference run's error in h")
+    p.set_defaults(f=_compare)
+    p = sub.add_parser("report")
+    p.add_argument("--out", required=True); p.add_argument("--results", required=True)
+    p.add_argument("--profile", required=True); p.add_argument("--readme", default="README.md")
+    p.add_argument("--claims", required=True)
+    p.add_argument("--compare", nargs="*", default=[])
+    p.add_argument("figures", nargs="*")
+    p.set_defaults(f=_report)
     p = sub.add_parser("publish")
     p.add_argument("results"); p.add_argument("dest"); p.add_argument("--profile", required=True)
     p.set_defaults(f=_publish)

@@ -31,6 +31,16 @@ profiles:
     rescale_events: false
     set:
       dlm.h_cm: 0.025
+    # second resolution of each simulator, for Richardson-type bands on the steady slug speed
+    # (runs into <results>/<sim>-res2/<case>/; `set` is applied after the profile's own `set`).
+    # order: the *assumed* order of the error in the grid spacing (two levels cannot observe it):
+    #   dlm 2 (second-order central differences in space, thesis ch. 4); cfddem 1 (unresolved
+    #   coupling: void fraction and drag are averaged over a cell, no formal order -- 1 is cautious).
+    # cfddem cells must stay at least one particle volume (0.2 cm) and split the 1.8 x 0.8 x 3.6 cm
+    # box into near-cubic cells: 0.3 cm gives 6 x 3 x 12 cells (0.3 x 0.267 x 0.3 cm).
+    second_resolution:
+      dlm: {order: 2, set: {dlm.h_cm: 0.05, dlm.collision.range_h: 0.75}}
+      cfddem: {order: 1, set: {cfddem.cell_size_cm: 0.3}}
   smoke:
     description: pipeline check, h = R/2 = 0.05 cm, 0.03 s; event times scaled into the short run
     results: results/smoke
@@ -42,3 +52,8 @@ profiles:
       run.end_time_s: 0.03
       run.output_interval_s: 0.005
       run.field_output_interval_s: 0.01
+    # tiny second level, one case only, to keep CI fast (range 0.0375 cm kept in cm)
+    second_resolution:
+      cases: [A]
+      dlm: {order: 2, set: {dlm.h_cm: 0.1, dlm.collision.range_h: 0.375}}
+      cfddem: {order: 1, set: {cfddem.cell_size_cm: 0.3}}

@@ -51,6 +51,32 @@ properties:
           type: boolean
           default: false
         set:
+          $ref: "#/$defs/set"
+        second_resolution:
           type: object
-          description: case-file keys (dotted, as for `dlm run --set`) and their values
-          propertyNames: {pattern: "^[a-z_]+(\\.[a-z_]+)+$"}
+          description: a second grid of each simulator, run into <results>/<sim>-res2/<case>/
+          additionalProperties: false
+          properties:
+            cases:
+              type: array
+              description: cases run at the second resolution (default every case)
+              items: {type: string}
+            dlm: {$ref: "#/$defs/level"}
+            cfddem: {$ref: "#/$defs/level"}
+$defs:
+  set:
+    type: object
+    description: case-file keys (dotted, as for `dlm run --set`) and their values
+    propertyNames: {pattern: "^[a-z_]+(\\.[a-z_]+)+$"}
+  level:
+    type: object
+    additionalProperties: false
+    required: [order, set]
+    properties:
+      order:
+        type: number
+        exclusiveMinimum: 0
+        description: assumed order of the discretisation error in the grid spacing
+      set:
+        $ref: "#/$defs/set"
+        minProperties: 1

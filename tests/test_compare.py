@@ -136,3 +136,54 @@ def test_agreement_within_combined_band():
     q = agree_within_bands(1.0, 0.3, 1.45, 0.4, combine="quadrature")
     assert q["combined_band"] == pytest.approx(0.5) and q["agree"] is True
     assert agree_within_bands(1.0, 0.3, 1.55, 0.4, combine="quadrature")["agree"] is False
+
+
+# --- analysis.crossval: the per-case comparison the pipeline runs (rule compare) -------------------
+@pytest.mark.parametrize("p, main_is_fine", [(2.0, True), (1.0, True), (2.0, False)])
+def test_two_level_band_recovers_the_error_of_a_known_sequence(p, main_is_fine):
+    """f(h) = f0 + C h^p: the Richardson estimate of the main level's error is exact, band = 3 x it."""
+    from analysis.crossval import band_two_levels
+    f0, C = 10.0, 3.0
+    f = lambda h: f0 + C * h ** p
+    h_main, h_second = (0.05, 0.1) if main_is_fine else (0.1, 0.05)
+    b = band_two_levels(f(h_main), h_main, f(h_second), h_second, p)
+    assert b["extrapolated"] == pytest.approx(f0, rel=1e-12)
+    assert b["band"] == pytest.approx(3.0 * abs(f(h_main) - f0), rel=1e-12)
+    with pytest.raises(ValueError, match="same spacing"):
+        band_two_levels(1.0, 0.1, 1.0, 0.1, p)
+
+
+def test_comparison_of_synthetic_runs_returns_the_known_ratio_and_band(tmp_path):
+    """Two synthetic runs whose layer speeds differ by a factor 2: steady speed ratio 2; a second dlm
+    level with speeds 1.2x gives the band 3 |f_fine - f_coarse| / (2^2 - 1)."""
+    from analysis.crossval import write_comparison
+    from analysis.runs import load_run
+    from analysis.synthetic import write_run
+    from slugflow.case import load_case
+    over = ["run.end_time_s=0.03", "run.output_interval_s=0.005", "dlm.h_cm=0.05"]
+    case = load_case("cases/A.yaml", over)
+    write_run(tmp_path / "dlm", case, layer_speeds=(2, 4, 6), tau=0.003, simulator="dlm")
+    write_run(tmp_path / "cfd", case, layer_speeds=(1, 2, 3), tau=0.003, simulator="cfddem")
+    write_run(tmp_path / "dlm2", load_case("cases/A.yaml", over + ["dlm.h_cm=0.1"]),
+              layer_speeds=(2.4, 4.8, 7.2), tau=0.003, simulator="dlm")
+    runs = {k: load_run(tmp_path / k) for k in ("dlm", "cfd", "dlm2")}
+    c = write_comparison(runs["dlm"], runs["cfd"], tmp_path / "out", test2=runs["dlm2"], orders={"test": 2})
+    assert c["slug"]["steady_speed_ratio"] == pytest.approx(2.0, rel=1e-6)
+    u = c["bands"]["dlm"]["value"]
+    assert c["bands"]["dlm"]["band"] == pytest.approx(3 * 0.2 * u / 3, rel=1e-6)
+    assert "agreement" not in c                      # cfddem has no second level here
+    row = pd.read_csv(tmp_path / "out" / "compare.csv", keep_default_na=False)
+    assert row["agree_within_band"].iloc[0] == "n/a"
+    for f in ("overlay.png", "snapshots.png"):
+        assert (tmp_path / "out" / f).read_bytes()[:4] == b"\x89PNG"
+
+
+def test_claims_pivot_puts_the_simulators_side_by_side():
+    from analysis.report import claims_pivot
+    rows = [{"simulator": s, "claim": 1, "cases": "A", "metric": m, "expected": "> 0", "value": v, "holds": h}
+            for s, m, v, h in (("dlm", "m1", 1.0, "yes"), ("cfddem", "m1", -1.0, "no"), ("dlm", "m2", 2.0, "yes"),
+                               ("cfddem", "m2", 3.0, "yes"))]
+    p = claims_pivot(pd.DataFrame(rows))
+    assert list(p.columns) == ["claim", "cases", "metric", "expected", "dlm value", "dlm holds",
+                               "cfddem value", "cfddem holds"]
+    assert p.set_index("metric").loc["m1", "cfddem holds"] == "no" and len(p) == 2

@@ -16,6 +16,9 @@ from slugflow.runio import PARTICLE_COLUMNS, SLUG_COLUMNS
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
 CASES = CONFIG["cases"]
+SIMULATORS = CONFIG["simulators"]
+REPORT_SECTIONS = ["Cross-validation: dlm vs cfddem", "Thesis claims for both methods", "Summary", "Verification",
+                   "Settings and versions", "Wall time of each run", "Figures"]
 FIGURES = ["fig5_1_snapshots", "fig5_2a_com", "fig5_2b_velocity", "fig5_3_x"]
 SNAKEMAKE = [sys.executable, "-m", "snakemake"]
 
@@ -50,11 +53,20 @@ def test_dry_run_plans_every_step(profile, prefix, tmp_path):
     r = snakemake("-n", "--cores", "2", "--config", f"profile={profile}", cwd=repo)
     assert r.returncode == 0, r.stderr
     out = r.stdout + r.stderr
-    n = len(CASES)
-    for rule, count in (("dlm_run", n), ("metrics", n), ("figures", n), ("summary", 1), ("claims", 1),
-                        ("walls", 1), ("index", 1)):
+    n, ns = len(CASES), len(SIMULATORS)
+    res2 = CONFIG["profiles"][profile].get("second_resolution", {})
+    n2 = len(res2.get("cases", CASES))
+    planned = [("metrics", n * ns), ("figures", n * ns), ("summary", 1), ("claims", 1), ("walls", ns),
+               ("index", 1), ("report", 1)]
+    planned += [(f"{s}_run", n + (n2 if s in res2 else 0)) for s in SIMULATORS]
+    if {"dlm", "cfddem"} <= set(SIMULATORS):
+        planned.append(("compare", n))
+    for rule, count in planned:
         assert any(line.split()[:2] == [rule, str(count)] for line in out.splitlines()), (rule, out[-2000:])
     assert f"{prefix}/dlm/C/slug.csv" in out and f"{prefix}/index.html" in out
+    assert f"{prefix}/report.md" in out
+    if "dlm" in res2:
+        assert f"{prefix}/dlm-res2/{res2.get('cases', CASES)[0]}/slug.csv" in out
 
 
 @pytest.mark.workflow
@@ -107,17 +119,31 @@ def check_smoke_outputs(repo: Path, simulator_label: str):
         scale = 0.03 / full["run"]["end_time_s"]    # the smoke profile squeezes the events into 0.03 s
         assert [e["time_s"] for e in info["case"]["events"]] == pytest.approx([0.402 * scale])
     summary = pd.read_csv(res / "summary.csv")
-    assert sorted(summary["case"]) == sorted(CASES)
-    assert set(summary["simulator"]) == {simulator_label}
+    labels = {simulator_label} | ({"cfddem"} if "cfddem" in SIMULATORS else set())
+    assert sorted(summary["case"]) == sorted(CASES * len(labels))
+    assert set(summary["simulator"]) == labels
     claims = pd.read_csv(res / "claims.csv", keep_default_na=False)   # keep "n/a" as text
-    assert len(claims) == 18 and set(claims["holds"]) <= {"yes", "no", "n/a"}
+    assert len(claims) == 18 * len(labels) and set(claims["holds"]) <= {"yes", "no", "n/a"}
     assert (res / "claims.md").read_text().count("\n|") >= len(claims)
     html = (res / "index.html").read_text()
     for case in CASES:
         for name in FIGURES:
             assert f"dlm/{case}/figures/{name}.png" in html
     assert "dlm/walls/walls.png" in html
-    for rule_log in ("summary", "claims", "index"):
+    report = (res / "report.md").read_text()
+    for heading in REPORT_SECTIONS:
+        assert f"\n## {heading}\n" in report, heading
+    assert (res / "report.html").read_text().count("<h2>") >= len(REPORT_SECTIONS)
+    for case in CASES:
+        assert f"dlm/{case}/figures/fig5_2a_com.png" in report
+    if {"dlm", "cfddem"} <= set(SIMULATORS):
+        for case in CASES:
+            for f in ("overlay.png", "snapshots.png", "compare.json", "compare.csv"):
+                assert (res / "compare" / case / f).stat().st_size > 0
+            assert f"compare/{case}/overlay.png" in report
+        table = pd.read_csv(res / "compare" / "A" / "compare.csv", keep_default_na=False)
+        assert table["agree_within_band"].iloc[0] in ("yes", "no")    # case A has a second resolution
+    for rule_log in ("summary", "claims", "index", "report"):
         assert (repo / "logs" / "smoke" / f"{rule_log}.log").exists()
         assert (repo / "benchmarks" / "smoke" / f"{rule_log}.tsv").exists()
 

@@ -131,6 +131,7 @@ rule publish:
         index=f"{RES}/index.html",
         summary=f"{RES}/summary.csv",
         claims=f"{RES}/claims.csv",
+        report=f"{RES}/report.md",
     output:
         directory(PUBLISH),
     params:

@@ -2,7 +2,8 @@
 # config["simulators"] contains cfddem.  Uses RES, PROFILE, PROF, PYTHON and set_args from common.smk.
 #   cfddem_build  once per checkout: bash cfddem/build.sh (apt packages, headers, compile); its
 #                 stamp results/cfddem_build.stamp is written only after a successful build
-#   cfddem_run    per case: python -m cfddem run; the solver writes slug.csv only on success and
+#   cfddem_run    per case into {cfddir} = cfddem (or cfddem-res2: the profile's second_resolution):
+#                 python -m cfddem run; the solver writes slug.csv only on success and
 #                 Snakemake removes the outputs of a failed job, so a failure never counts as done
 # Mesh: the profile's `set: {cfddem.cell_size_cm: ...}` reaches cfddem like any case key; an optional
 # profile key cfddem_cell_size_cm (cm) does the same (needs config/schema.yaml to allow it).
@@ -35,21 +36,24 @@ rule cfddem_run:
         case="cases/{case}.yaml",
         build=CFDDEM_STAMP,
     output:
-        slug=f"{RES}/cfddem/{{case}}/slug.csv",
-        particles=f"{RES}/cfddem/{{case}}/particles.parquet",
-        info=f"{RES}/cfddem/{{case}}/run.json",
+        slug=f"{RES}/{{cfddir}}/{{case}}/slug.csv",
+        particles=f"{RES}/{{cfddir}}/{{case}}/particles.parquet",
+        info=f"{RES}/{{cfddir}}/{{case}}/run.json",
     params:
         outdir=lambda wildcards, output: str(Path(output.info).parent),
         overrides=lambda wildcards: set_args(wildcards.case)
         + (f" --set cfddem.cell_size_cm={float(PROF['cfddem_cell_size_cm'])!r}"
-           if PROF.get("cfddem_cell_size_cm") is not None else ""),
+           if PROF.get("cfddem_cell_size_cm") is not None else "")
+        + level_args("cfddem", wildcards.cfddir, wildcards.case),
         python=PYTHON,
+    wildcard_constraints:
+        cfddir="cfddem|cfddem-res2",
     threads: 1
     conda:
         "../envs/slugflow.yaml"
     log:
-        f"logs/{PROFILE}/cfddem/{{case}}.log",
+        f"logs/{PROFILE}/{{cfddir}}/{{case}}.log",
     benchmark:
-        f"benchmarks/{PROFILE}/cfddem/{{case}}.tsv"
+        f"benchmarks/{PROFILE}/{{cfddir}}/{{case}}.tsv"
     shell:
         "{params.python} -m cfddem run {input.case} --out {params.outdir} {params.overrides} > {log} 2>&1"

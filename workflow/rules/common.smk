@@ -67,3 +67,54 @@ def all_figures():
 
 def walls_tables():
     return [f"{RES}/{s}/walls/walls.csv" for s in SIMULATORS] if DO_WALLS else []
+
+
+# second resolution (profile key second_resolution): run directories <sim>-res2, one per case listed
+RES2 = PROF.get("second_resolution") or {}
+RES2_SIMS = [s for s in SIMULATORS if s in RES2]
+RES2_CASES = [c for c in (RES2.get("cases") or CASES) if c in CASES]
+for _c in RES2.get("cases") or []:
+    if _c not in CASES:
+        raise ValueError(f"config: key 'profiles.{PROFILE}.second_resolution.cases' = {_c!r}: not in 'cases'")
+
+
+def level_args(sim, rundir, case):
+    """Extra `--set` arguments of a run directory: the second resolution's for <sim>-res2."""
+    if rundir == sim:
+        return ""
+    return " " + " ".join(f"--set {shlex.quote(o)}" for o in case_overrides(f"cases/{case}.yaml", RES2[sim]))
+
+
+def res2_dir(sim, case):
+    """The second-resolution run directory of (sim, case), or None when it is not run."""
+    return f"{RES}/{sim}-res2/{case}" if sim in RES2_SIMS and case in RES2_CASES else None
+
+
+def compare_inputs(case):
+    files = run_files("dlm", case) + run_files("cfddem", case)
+    for sim in ("dlm", "cfddem"):
+        d = res2_dir(sim, case)
+        if d:
+            files += [f"{d}/{f}" for f in ("slug.csv", "particles.parquet", "run.json")]
+    return files
+
+
+def compare_args(case):
+    args = [f"{RES}/dlm/{case}", f"{RES}/cfddem/{case}", f"{RES}/compare/{case}"]
+    for role, sim in (("test", "dlm"), ("ref", "cfddem")):
+        d = res2_dir(sim, case)
+        if d:
+            args += [f"--{role}2", d, f"--order-{role}", str(RES2[sim]["order"])]
+    return " ".join(shlex.quote(a) for a in args)
+
+
+COMPARE = "dlm" in SIMULATORS and "cfddem" in SIMULATORS
+COMPARE_FILES = ["overlay.png", "snapshots.png", "compare.json", "compare.csv"]
+
+
+def all_compare_csv():
+    return [f"{RES}/compare/{c}/compare.csv" for c in CASES] if COMPARE else []
+
+
+def all_compare_figures():
+    return [f"{RES}/compare/{c}/{f}" for c in CASES for f in ("overlay.png", "snapshots.png")] if COMPARE else []

@@ -1,0 +1,49 @@
+# cross-validation per case (dlm against cfddem, with Richardson bands where a second resolution
+# was run) and the single report of a profile.  Uses the helpers of common.smk.
+
+
+rule compare:
+    input:
+        lambda wildcards: compare_inputs(wildcards.case),
+    output:
+        [f"{RES}/compare/{{case}}/{f}" for f in COMPARE_FILES],
+    params:
+        python=PYTHON,
+        args=lambda wildcards: compare_args(wildcards.case),
+    conda:
+        "../envs/slugflow.yaml"
+    log:
+        f"logs/{PROFILE}/compare/{{case}}.log",
+    benchmark:
+        f"benchmarks/{PROFILE}/compare/{{case}}.tsv"
+    shell:
+        "{params.python} -m analysis.cli compare {params.args} > {log} 2>&1"
+
+
+rule report:
+    input:
+        figures=all_figures(),
+        compare_figures=all_compare_figures(),
+        compare=all_compare_csv(),
+        claims=f"{RES}/claims.csv",
+        summary=f"{RES}/summary.csv",
+        walls=walls_tables(),
+        runs=[f for s in SIMULATORS for c in CASES for f in run_files(s, c)],
+        readme="README.md",
+    output:
+        md=f"{RES}/report.md",
+        html=f"{RES}/report.html",
+    params:
+        python=PYTHON,
+        profile=PROFILE,
+        results=lambda wildcards, output: str(Path(output.md).parent),
+    conda:
+        "../envs/slugflow.yaml"
+    log:
+        f"logs/{PROFILE}/report.log",
+    benchmark:
+        f"benchmarks/{PROFILE}/report.tsv"
+    shell:
+        "{params.python} -m analysis.cli report --out {output.md} --results {params.results}"
+        " --profile {params.profile} --readme {input.readme} --claims {input.claims}"
+        " --compare {input.compare} -- {input.figures} {input.compare_figures} > {log} 2>&1"
