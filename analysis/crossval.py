@@ -154,3 +154,23 @@ def write_comparison(test, ref, outdir, test2=None, ref2=None, orders=None) -> d
     atomic_write_text(outdir / "compare.json", json.dumps(c, indent=1, default=float) + "\n")
     atomic_write_text(outdir / "compare.csv", pd.DataFrame([summary_row(c)]).to_csv(index=False))
     return c
+
+
+def fig_bands(compare_jsons, path):
+    """Steady slug speed of each case by both methods, with each method's Richardson band (error bar)
+    where a second resolution was run."""
+    cs = [json.loads(Path(p).read_text()) for p in compare_jsons]
+    fig, ax = plt.subplots(figsize=(max(4.0, 0.9 * len(cs) + 2), 3.6))
+    x = np.arange(len(cs))
+    for k, (role, marker) in enumerate((("test", "o"), ("ref", "s"))):
+        vals = [c["slug"]["phases"][0][f"steady_speed_{role}_cm_s"] for c in cs]
+        bands = [c["bands"].get(c[role], {}).get("band", 0.0) for c in cs]
+        ax.errorbar(x + (k - 0.5) * 0.2, vals, yerr=bands, fmt=marker, capsize=4,
+                    label=f"{cs[0][role]} (bar: Richardson band)" if cs else role)
+    ax.set_xticks(x, [c["case"] for c in cs])
+    ax.set_ylabel("steady slug speed along the flow (cm/s)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)

@@ -34,8 +34,9 @@ def publish(results: Path, dest: Path, profile: str) -> list[Path]:
     total = sum(r[3] or 0 for r in runs)
     lines = [f"# Results of the `{profile}` profile\n",
              f"Published {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())} from `{results}` by "
-             "`snakemake --cores 2 publish`. Open [index.html](index.html) (or [index.md](index.md)) for every "
-             "figure with the summary and claims tables.\n",
+             "`snakemake --cores 2 publish`. The report: [report.md](report.md) (or [report.html](report.html)); "
+             "[index.html](index.html) (or [index.md](index.md)) shows every figure with the summary and claims "
+             "tables.\n",
              f"Total simulator wall time: {total:.0f} s ({total / 3600:.2f} h).\n",
              "| simulator | case | git revision | wall time (s) | steps | ms/step | synthetic |",
              "|---|---|---|---|---|---|---|"]

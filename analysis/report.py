@@ -24,6 +24,7 @@ SECTIONS = ["Cross-validation: dlm vs cfddem", "Thesis claims for both methods",
 CAPTIONS = dict(FIGURES, overlay="dlm vs cfddem: centre of mass and mean velocity vs time",
                 snapshots="dlm (top) and cfddem (bottom) particles at the same times",
                 walls="Side walls: periodic vs walls in y")
+# the report also writes <results>/compare/bands.png (steady speeds with bands) when it has comparisons
 
 
 def _cell(v):
@@ -121,6 +122,10 @@ def write_report(out, results, profile, readme, compare_csvs, claims_csv, figure
                   "method's Richardson band on its steady speed (from its second resolution; empty where none "
                   "was run); *agree* = |difference| ≤ sum of the two bands.\n")
         md.append(md_table(cmp.drop(columns=["test", "ref"])) + "\n")
+        bands_png = Path(compare_csvs[0]).parent.parent / "bands.png"
+        from .crossval import fig_bands
+        fig_bands([Path(p).with_name("compare.json") for p in compare_csvs], bands_png)
+        md.append(f"![steady slug speeds with Richardson bands]({rel(bands_png)})\n")
         md += band_assumptions(compare_csvs) + [""]
         md += [f"Per case: `{rel(Path(p).parent)}/compare.json` holds every number." for p in compare_csvs[:1]]
         md.append("")

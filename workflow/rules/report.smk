@@ -33,6 +33,7 @@ rule report:
     output:
         md=f"{RES}/report.md",
         html=f"{RES}/report.html",
+        bands=[f"{RES}/compare/bands.png"] if COMPARE else [],
     params:
         python=PYTHON,
         profile=PROFILE,
