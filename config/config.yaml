@@ -39,6 +39,10 @@ profiles:
     # cfddem cells must stay at least one particle volume (0.2 cm) and split the 1.8 x 0.8 x 3.6 cm
     # box into near-cubic cells: 0.3 cm gives 6 x 3 x 12 cells (0.3 x 0.267 x 0.3 cm).
     second_resolution:
+      # B, C, D (G = 200-400 dyn/cm^3) are left out: at h = 0.05 cm their spheres overlap by more than
+      # R/2 under the thesis's soft repulsion (dlm stops them as runaways at t = 0.32-0.56 s), so no
+      # second level of the same physics exists for them
+      cases: [A, A-duct, E, F, G]
       dlm: {order: 2, set: {dlm.h_cm: 0.05, dlm.collision.range_h: 0.75}}
       cfddem: {order: 1, set: {cfddem.cell_size_cm: 0.3}}
   smoke:
