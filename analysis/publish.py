@@ -22,6 +22,8 @@ def publish(results: Path, dest: Path, profile: str) -> list[Path]:
             rel = src.relative_to(results)
             if src.name in SKIP_NAMES or (profile == "full" and rel.parts[0] == "smoke"):
                 continue
+            if "case" in rel.parts[2:-1] or "vtk" in rel.parts:
+                continue      # a simulator's own working folders (cfddem's OpenFOAM case, VTK): not small
             (dest / rel).parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(src, dest / rel)
             copied.append(dest / rel)
