@@ -1,5 +1,17 @@
 """Packed and fluidised beds: the coupled pressure drop against Ergun's equation and against the
-bed's buoyant weight per area."""
+bed's buoyant weight per area.
+
+Which packed-bed correlation each closure is held to (computed from the papers' formulas, see
+``closure_gradient``; the solver reproduces each closure to 0.02 %, ``test_packed_bed``):
+  * Di Felice (1994): within 10 % of Ergun (1952; 150, 1.75) at eps = 0.38-0.40, the porosity of
+    the random packings Ergun's data come from (-1.4 %/-6.9 % at eps = 0.38, Re_p = 1/10), but
+    14-17 % below it at eps = 0.45-0.48: its voidage function eps^-chi is not Ergun's form.
+  * Beetstra et al. (2007): its low-Re limit is Carman-Kozeny's 180 (fitted to lattice-Boltzmann
+    beds), 19-21 % above Ergun's 150 at Re_p = 1 at every porosity; it is within 6 % of the
+    modified Ergun equation of Macdonald et al. (1979; 180, 1.8) at eps = 0.38-0.48, Re_p = 1-10.
+So ``test_packed_bed_correlation`` runs a dense bed (body-centred cubic, eps = 0.38) and asserts
+Di Felice against Ergun and Beetstra against Macdonald's form, each within 10 %, at two superficial
+velocities a decade apart; both deviations from Ergun's original are printed."""
 import math
 
 import numpy as np
@@ -17,6 +29,13 @@ def ergun_gradient(U, eps):
     """Ergun (1952): -dp/dx (dyn/cm^3) at superficial velocity U (cm/s)."""
     return (150 * (1 - eps) ** 2 * MU * U / (eps ** 3 * D ** 2)
             + 1.75 * (1 - eps) * RHO_F * U ** 2 / (eps ** 3 * D))
+
+
+def macdonald_gradient(U, eps):
+    """Macdonald, El-Sayed, Mow & Dullien (1979), the modified Ergun equation (smooth particles):
+    -dp/dx = 180 (1-eps)^2 mu U/(eps^3 d^2) + 1.8 (1-eps) rho U^2/(eps^3 d)."""
+    return (180 * (1 - eps) ** 2 * MU * U / (eps ** 3 * D ** 2)
+            + 1.8 * (1 - eps) * RHO_F * U ** 2 / (eps ** 3 * D))
 
 
 def closure_gradient(law, U, eps):
@@ -54,6 +73,30 @@ def packed_bed_case(G):
     )
 
 
+BCC_EPS = 0.38
+
+
+def bcc_bed_case(G, eps=BCC_EPS, n=3):
+    """Fixed body-centred cubic array (2 spheres per cubic cell of side a, a^3 = (pi/3) d^3/(1-eps);
+    nearest centres sqrt(3)/2 a = 1.031 d apart at eps = 0.38) filling a periodic box of n^3 cells,
+    mesh cells = lattice cells, so every mesh cell holds the same volume of solid: a uniform
+    eps = 0.38, driven by the mean gradient G along z."""
+    a = D * (math.pi / 3 / (1 - eps)) ** (1 / 3)
+    corner = [[(i + 0.5) * a, (j + 0.5) * a, (k + 0.5) * a]
+              for i in range(n) for j in range(n) for k in range(n)]
+    centre = [[x + a / 2 for x in c] for c in corner]
+    centre = [[x - n * a if x >= n * a else x for x in c] for c in centre]
+    return make_case(
+        domain={"size_cm": [n * a] * 3, "boundaries": ["periodic"] * 3},
+        fluid={"density_g_cm3": RHO_F, "viscosity_P": MU},
+        forcing={"mean_pressure_gradient_dyn_cm3": [0.0, 0.0, G], "gravity_cm_s2": [0.0, 0.0, 0.0]},
+        particles={"radius_cm": D / 2, "density_g_cm3": 2.5, "motion": "fixed",
+                   "arrangement": {"type": "list", "positions_cm": corner + centre}},
+        cfddem={"cell_size_cm": a, "dt_s": 1e-3, "coupling_interval": 100, "smoothing_length_cm": 0.2},
+        run={"end_time_s": 0.06, "output_interval_s": 0.01, "field_output_interval_s": 0.06},
+    )
+
+
 def _superficial(res, case):
     L = case["domain"]["size_cm"]
     f = res["slug"].iloc[-1]
@@ -79,6 +122,24 @@ def test_packed_bed(tmp_path, solver_built, law, U_target):
     assert abs(G / own - 1) < 0.01
     if law == "ergun":
         assert abs(G / ergun - 1) < 0.10
+
+
+@pytest.mark.parametrize("U_target", [0.1, 1.0])      # Re_p = 1 and 10
+@pytest.mark.parametrize("law, reference", [("difelice", "ergun"), ("beetstra", "macdonald")])
+def test_packed_bed_correlation(tmp_path, solver_built, law, reference, U_target):
+    eps = BCC_EPS
+    G = closure_gradient(law, U_target, eps)
+    case = bcc_bed_case(G)
+    res = run_case(case, tmp_path, drag=law)
+    U = _superficial(res, case)
+    eps_sim = res["fluid"]["eps_min"].iloc[-1], res["fluid"]["eps_max"].iloc[-1]
+    ref = ergun_gradient(U, eps) if reference == "ergun" else macdonald_gradient(U, eps)
+    print(f"{law} (eps {eps}) U_s {U:.5g} cm/s, G {G:.5g} dyn/cm^3: {reference} {ref:.5g} "
+          f"({G / ref - 1:+.2%}), Ergun {ergun_gradient(U, eps):.5g} "
+          f"({G / ergun_gradient(U, eps) - 1:+.2%}), eps {eps_sim}")
+    assert abs(eps_sim[0] - eps) < 1e-6 and abs(eps_sim[1] - eps) < 1e-6
+    assert abs(U / U_target - 1) < 0.01                # the flow has reached the closure's state
+    assert abs(G / ref - 1) < 0.10
 
 
 @pytest.mark.slow
