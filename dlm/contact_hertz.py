@@ -52,7 +52,7 @@ import numbers
 import numpy as np
 
 from dlm.collisions import CollisionModel, _Box, _as_state, _check_step
-from dlm.contact_kernels import hertz_kernel
+from dlm.contact_kernels import hertz_kernel, predict_hertz_kernel
 
 SQRT_5_6 = math.sqrt(5.0 / 6.0)
 JOHNSON_TC = 2.87          # Johnson (1985) ch. 11: t_c = 2.87 (m*^2/(R* E*^2 v))^{1/5}
@@ -118,14 +118,18 @@ class HertzContact(CollisionModel):
         T = np.empty_like(X)
         if len(R) == 0:
             return F, T
+        geo = self.geometry
+        hertz_kernel(X, U, W, R, m, geo.box, geo.periodic, self._contact_layout(R), self.yeff,
+                     self.damping, self.friction, self.v_reg, self.limit_force, F, T)
+        return F, T
+
+    def _contact_layout(self, R):
+        """Cells per axis for the contact cutoff 2 max(R) (cached: depends on max R and N only)."""
         key = (float(R.max()), len(R))
-        if key != self._layout_key:           # cell layout depends on max R and N only
+        if key != self._layout_key:
             self._layout = self.geometry.cell_counts(2.0 * key[0], key[1])
             self._layout_key = key
-        geo = self.geometry
-        hertz_kernel(X, U, W, R, m, geo.box, geo.periodic, self._layout, self.yeff, self.damping,
-                     self.friction, self.v_reg, self.limit_force, F, T)
-        return F, T
+        return self._layout
 
     def forces(self, X, R):
         X, R = _as_state(X, R)
@@ -176,29 +180,38 @@ def predict_hertz(model, X, U, W, R, g, m_excess, dt, K, free):
     with m = m_excess:  U* = U + (g + F/m) tau, W* = W + T/I tau, X* = X + (U + U*)/2 tau,
     then U' = U + (g + (F + F*)/2/m) tau, W' = W + (T + T*)/2/I tau, X <- X + (U + U')/2 tau, where
     F*, T* are evaluated at (X*, U*, W*).  Non-free particles keep X, U, W (they still push the free
-    ones).  tau must resolve the contact (``HertzContact.max_substep``).  Returns (U, X, W)."""
+    ones).  tau must resolve the contact (``HertzContact.max_substep``).  Returns (U, X, W).
+
+    The loop runs compiled (``contact_kernels.predict_hertz_kernel``) with a Verlet pair list;
+    the forces are those of ``forces_with_velocities`` (to round-off: summation order)."""
     X, U, R, m, free, K = _check_step(X, U, R, m_excess, dt, K, free)
     W = np.ascontiguousarray(W, dtype=np.float64)
     if W.shape != X.shape:
         raise ValueError(f"predict_hertz: W must be (N, 3), got {W.shape}")
     g = np.asarray(g, dtype=np.float64).reshape(3)
+    n = len(R)
+    if n == 0:
+        return U.copy(), X.copy(), W.copy()
     tau = dt / K
-    gf = np.where(free[:, None], g[None, :], 0.0)
+    gf = np.ascontiguousarray(np.where(free[:, None], g[None, :], 0.0))
     m_safe = np.where(m > 0, m, 1.0)                 # non-free particles may have m <= 0
-    inv_m = np.where(free, 1.0 / m_safe, 0.0)[:, None]
-    inv_i = np.where(free, 1.0 / (0.4 * m_safe * R ** 2), 0.0)[:, None]
-    move = 0.5 * tau * free[:, None]
-    X, U, W = X.copy(), U.copy(), W.copy()
-    F, T = model._evaluate(X, U, W, R, m_safe)
-    for _ in range(K):
-        a, al = F * inv_m, T * inv_i
-        U_star = U + (gf + a) * tau
-        W_star = W + al * tau
-        X_star = X + (U + U_star) * move
-        F_star, T_star = model._evaluate(X_star, U_star, W_star, R, m_safe)
-        U_new = U + (gf + 0.5 * (a + F_star * inv_m)) * tau
-        W = W + 0.5 * (al + T_star * inv_i) * tau
-        X = X + (U + U_new) * move
-        U = U_new
-        F, T = model._evaluate(X, U, W, R, m_safe)
-    return U, X, W
+    inv_m = np.where(free, 1.0 / m_safe, 0.0)
+    inv_i = np.where(free, 1.0 / (0.4 * m_safe * R ** 2), 0.0)
+    move = 0.5 * tau * free
+    # Verlet-list skin: about twice the distance the fastest particle covers in dt, within
+    # [0.1, 0.5] max R (any skin is safe: the kernel rebuilds the list once a particle has moved
+    # skin/2; this one keeps that to about once per call)
+    rmax = float(R.max())
+    vmax = float(np.max(np.abs(U))) * math.sqrt(3.0) + float(np.linalg.norm(g)) * dt
+    skin = min(0.5 * rmax, max(0.1 * rmax, 2.0 * vmax * dt))
+    geo = model.geometry
+    ncell_list = geo.cell_counts(2.0 * rmax + skin, n)
+    X = np.ascontiguousarray(X, dtype=np.float64)
+    U = np.ascontiguousarray(U, dtype=np.float64)
+    R = np.ascontiguousarray(R, dtype=np.float64)
+    X_out, U_out, W_out = np.empty_like(X), np.empty_like(X), np.empty_like(X)
+    predict_hertz_kernel(X, U, W, R, m_safe, gf, inv_m, inv_i, move, tau, K, geo.box,
+                         geo.periodic, model._contact_layout(R), ncell_list, skin, model.yeff,
+                         model.damping, model.friction, model.v_reg, model.limit_force,
+                         X_out, U_out, W_out)
+    return U_out, X_out, W_out

@@ -7,6 +7,11 @@ every particle overlapping a wall the Hertz normal force with restitution dampin
 Coulomb tangential force, with the torques they exert.  Forces are added once per pair with opposite
 signs (Newton's third law exact, so momentum is conserved to round-off).
 
+``predict_hertz_kernel`` runs the whole sub-step loop of ``contact_hertz.predict_hertz`` in one
+call: the same pair and wall forces, with the pairs from a Verlet list (cell list of cutoff
+2 max R + skin, rebuilt only when a particle has moved more than skin/2) instead of a cell list
+rebuilt at each of the 2K force evaluations.
+
 Units CGS: X, R, box in cm; U in cm/s; W in 1/s; m in g; Yeff in dyn/cm^2; F in dyn; T in dyn cm.
 """
 from __future__ import annotations
@@ -52,8 +57,16 @@ def hertz_kernel(X, U, W, R, m, box, periodic, ncell, yeff, damping, mu, v_reg, 
                                              damping, mu, v_reg, limit_force, F, T, best_gap)
                         j = nxt[j]
 
-    # --- walls: a plane of the same material; R* = R_i, m* = m_i (as LIGGGHTS's wall/gran)
-    nrm = np.zeros(3)
+    _walls(X, U, W, R, m, box, periodic, yeff, damping, mu, v_reg, limit_force, F, T,
+           np.zeros(3))
+    return best_gap
+
+
+@njit(cache=True)
+def _walls(X, U, W, R, m, box, periodic, yeff, damping, mu, v_reg, limit_force, F, T, nrm):
+    """Add the particle-wall contacts: a plane of the same material, R* = R_i, m* = m_i (as
+    LIGGGHTS's wall/gran); nrm is a (3,) work array."""
+    n = X.shape[0]
     for i in range(n):
         for a in range(3):
             if periodic[a]:
@@ -71,7 +84,6 @@ def hertz_kernel(X, U, W, R, m, box, periodic, ncell, yeff, damping, mu, v_reg, 
                 vz = U[i, 2] - R[i] * (W[i, 0] * nrm[1] - W[i, 1] * nrm[0])
                 _contact(i, -1, nrm[0], nrm[1], nrm[2], delta, R[i], m[i], R[i], 0.0,
                          vx, vy, vz, yeff, damping, mu, v_reg, limit_force, F, T)
-    return best_gap
 
 
 @njit(cache=True)
@@ -146,3 +158,158 @@ def _contact(i, j, nx, ny, nz, delta, reff, meff, ri, rj, vx, vy, vz, yeff, damp
         T[j, 0] -= rj * cx
         T[j, 1] -= rj * cy
         T[j, 2] -= rj * cz
+
+
+# ----------------------------------------------------------------------------------------------
+# sub-stepped predictor (contact_hertz.predict_hertz) in one compiled loop, with a pair list
+# ----------------------------------------------------------------------------------------------
+@njit(cache=True)
+def _build_pairs(X, R, box, periodic, ncell, skin):
+    """Verlet pair list: every pair (i < j) with some image closer than R_i + R_j + skin, found
+    with a cell list of cutoff 2 max(R) + skin (ncell cells at least that wide).  Returns the
+    pairs (P, 2)."""
+    n = X.shape[0]
+    rmax = 0.0
+    for i in range(n):
+        rmax = max(rmax, R[i])
+    cutoff = 2.0 * rmax + skin
+    cell, head, nxt, mmax = build_cell_list(X, box, periodic, ncell, cutoff)
+    nb = np.empty((3, 3), np.int64)
+    nnb = np.empty(3, np.int64)
+    pairs = np.empty((8 * n + 16, 2), np.int64)
+    npair = 0
+    for i in range(n):
+        neighbour_cells(cell[i], ncell, periodic, nb, nnb)
+        for p0 in range(nnb[0]):
+            for p1 in range(nnb[1]):
+                for p2 in range(nnb[2]):
+                    c = (nb[0, p0] * ncell[1] + nb[1, p1]) * ncell[2] + nb[2, p2]
+                    j = head[c]
+                    while j >= 0:
+                        if j > i and _within(i, j, X, R, box, periodic, mmax, skin):
+                            if npair == pairs.shape[0]:
+                                grown = np.empty((2 * npair, 2), np.int64)
+                                grown[:npair] = pairs
+                                pairs = grown
+                            pairs[npair, 0] = i
+                            pairs[npair, 1] = j
+                            npair += 1
+                        j = nxt[j]
+    return pairs[:npair]
+
+
+@njit(cache=True)
+def _within(i, j, X, R, box, periodic, mmax, skin):
+    """True if some image of the pair (i, j) has centre distance < R_i + R_j + skin."""
+    b0 = _separation(X[i, 0] - X[j, 0], box[0], periodic[0])
+    b1 = _separation(X[i, 1] - X[j, 1], box[1], periodic[1])
+    b2 = _separation(X[i, 2] - X[j, 2], box[2], periodic[2])
+    reach = R[i] + R[j] + skin
+    for m0 in range(-mmax[0], mmax[0] + 1):
+        dx = b0 + m0 * box[0]
+        for m1 in range(-mmax[1], mmax[1] + 1):
+            dy = b1 + m1 * box[1]
+            for m2 in range(-mmax[2], mmax[2] + 1):
+                dz = b2 + m2 * box[2]
+                if dx * dx + dy * dy + dz * dz < reach * reach:
+                    return True
+    return False
+
+
+@njit(cache=True)
+def _pair_forces(X, U, W, R, m, box, periodic, mmax, pairs, yeff, damping, mu, v_reg,
+                 limit_force, F, T, nrm):
+    """hertz_kernel's forces with the pairs taken from a pair list instead of a cell list."""
+    F[:, :] = 0.0
+    T[:, :] = 0.0
+    gap = np.inf
+    for p in range(pairs.shape[0]):
+        gap = _pair(pairs[p, 0], pairs[p, 1], X, U, W, R, m, box, periodic, mmax, yeff, damping,
+                    mu, v_reg, limit_force, F, T, gap)
+    _walls(X, U, W, R, m, box, periodic, yeff, damping, mu, v_reg, limit_force, F, T, nrm)
+
+
+@njit(cache=True)
+def predict_hertz_kernel(X, U, W, R, m, gf, inv_m, inv_i, move, tau, K, box, periodic, ncell,
+                         ncell_list, skin, yeff, damping, mu, v_reg, limit_force,
+                         X_out, U_out, W_out):
+    """The K Heun sub-steps of ``contact_hertz.predict_hertz`` (same arithmetic, its docstring
+    gives the scheme); gf, inv_m, inv_i, move (= tau/2) are zero for non-free particles.
+
+    Pairs come from a Verlet list (``_build_pairs``, skin > 0) rebuilt before a force evaluation
+    whenever some particle has moved more than skin/2 since the last build: a pair left out had
+    a centre distance >= R_i + R_j + skin, and both its particles together moved at most skin, so it
+    cannot touch.  ncell is the contact layout (cutoff 2 max R, gives the images as hertz_kernel),
+    ncell_list the list layout (cutoff 2 max R + skin).  Returns the number of list builds."""
+    n = X.shape[0]
+    rmax = 0.0
+    for i in range(n):
+        rmax = max(rmax, R[i])
+    mmax = np.zeros(3, np.int64)          # contact images, as build_cell_list at cutoff 2 max R
+    for a in range(3):
+        if periodic[a] and ncell[a] < 3:
+            mmax[a] = int(2.0 * rmax / box[a]) + 1
+    F = np.empty((n, 3))
+    T = np.empty((n, 3))
+    Fs = np.empty((n, 3))
+    Ts = np.empty((n, 3))
+    A = np.empty((n, 3))
+    AL = np.empty((n, 3))
+    Xs = np.empty((n, 3))
+    Us = np.empty((n, 3))
+    Ws = np.empty((n, 3))
+    nrm = np.zeros(3)
+    for i in range(n):
+        for a in range(3):
+            X_out[i, a] = X[i, a]
+            U_out[i, a] = U[i, a]
+            W_out[i, a] = W[i, a]
+    Xref = X_out.copy()
+    pairs = _build_pairs(Xref, R, box, periodic, ncell_list, skin)
+    builds = 1
+    half2 = 0.25 * skin * skin
+    _pair_forces(X_out, U_out, W_out, R, m, box, periodic, mmax, pairs, yeff, damping, mu, v_reg,
+                 limit_force, F, T, nrm)
+    for k in range(K):
+        # predictor (X*, U*, W*) from the forces at (X, U, W)
+        for i in range(n):
+            for a in range(3):
+                A[i, a] = F[i, a] * inv_m[i]
+                AL[i, a] = T[i, a] * inv_i[i]
+                Us[i, a] = U_out[i, a] + (gf[i, a] + A[i, a]) * tau
+                Ws[i, a] = W_out[i, a] + AL[i, a] * tau
+                Xs[i, a] = X_out[i, a] + (U_out[i, a] + Us[i, a]) * move[i]
+        if _moved(Xs, Xref, half2):
+            Xref[:, :] = Xs
+            pairs = _build_pairs(Xref, R, box, periodic, ncell_list, skin)
+            builds += 1
+        _pair_forces(Xs, Us, Ws, R, m, box, periodic, mmax, pairs, yeff, damping, mu, v_reg,
+                     limit_force, Fs, Ts, nrm)
+        # corrector: average of the forces at (X, U, W) and (X*, U*, W*)
+        for i in range(n):
+            for a in range(3):
+                u_new = U_out[i, a] + (gf[i, a] + 0.5 * (A[i, a] + Fs[i, a] * inv_m[i])) * tau
+                W_out[i, a] = W_out[i, a] + 0.5 * (AL[i, a] + Ts[i, a] * inv_i[i]) * tau
+                X_out[i, a] = X_out[i, a] + (U_out[i, a] + u_new) * move[i]
+                U_out[i, a] = u_new
+        if k < K - 1:
+            if _moved(X_out, Xref, half2):
+                Xref[:, :] = X_out
+                pairs = _build_pairs(Xref, R, box, periodic, ncell_list, skin)
+                builds += 1
+            _pair_forces(X_out, U_out, W_out, R, m, box, periodic, mmax, pairs, yeff, damping, mu,
+                         v_reg, limit_force, F, T, nrm)
+    return builds
+
+
+@njit(cache=True)
+def _moved(X, Xref, half2):
+    """True if some particle is farther than sqrt(half2) (= skin/2) from its position at the
+    last list build."""
+    for i in range(X.shape[0]):
+        d0 = X[i, 0] - Xref[i, 0]
+        d1 = X[i, 1] - Xref[i, 1]
+        d2 = X[i, 2] - Xref[i, 2]
+        if d0 * d0 + d1 * d1 + d2 * d2 > half2:
+            return True
+    return False

@@ -186,6 +186,61 @@ def test_substepped_predictor_resolves_a_bounce_inside_one_fluid_step():
     assert -W1[0, 1] * R0 == pytest.approx(U1[0, 2], rel=0.01)
 
 
+def _predict_reference(mdl, X, U, W, R, g, m, dt, K, free):
+    """predict_hertz's Heun sub-steps written out in numpy, with forces_with_velocities (a cell
+    list per evaluation) for the forces."""
+    tau = dt / K
+    gf = np.where(free[:, None], np.asarray(g, float)[None, :], 0.0)
+    inv_m = np.where(free, 1.0 / m, 0.0)[:, None]
+    inv_i = np.where(free, 1.0 / (0.4 * m * R ** 2), 0.0)[:, None]
+    move = 0.5 * tau * free[:, None]
+    X, U, W = X.copy(), U.copy(), W.copy()
+    for _ in range(K):
+        F, T = mdl.forces_with_velocities(X, U, R, m, W)
+        a, al = F * inv_m, T * inv_i
+        U_star = U + (gf + a) * tau
+        W_star = W + al * tau
+        X_star = X + (U + U_star) * move
+        F_star, T_star = mdl.forces_with_velocities(X_star, U_star, R, m, W_star)
+        U_new = U + (gf + 0.5 * (a + F_star * inv_m)) * tau
+        W = W + 0.5 * (al + T_star * inv_i) * tau
+        X = X + (U + U_new) * move
+        U = U_new
+    return U, X, W
+
+
+@pytest.mark.parametrize("box", [[0.8, 0.5, 0.9], [0.8, 0.3, 0.9]])
+def test_compiled_predictor_matches_reference_loop(box):
+    """predict_hertz's compiled loop (Verlet pair list) against the plain loop over
+    forces_with_velocities: a dense random cluster of 30 spheres between walls (x), periodic along
+    y (0.3 cm: fewer than 3 cells, images summed) and z, with a fixed particle; fast enough that
+    the pair list is rebuilt and new contacts form during the step."""
+    rng = np.random.default_rng(11)
+    box = np.array(box)
+    n = 30
+    R = rng.uniform(0.07, 0.1, n)
+    X = rng.uniform(0.1, 0.9, (n, 3)) * box
+    X[:, 1] += box[1] * rng.integers(-1, 2, n)           # unwrapped along the periodic y
+    U = rng.normal(0, 20, (n, 3))
+    W = rng.normal(0, 100, (n, 3))
+    m = RHO * 4 / 3 * math.pi * R ** 3
+    free = np.ones(n, bool)
+    free[3] = False
+    m[3] = -1.0                                          # fixed particle: mass not used
+    mdl = HertzContact(box, [True, False, False], 1.0e6, NU, 0.7, 0.4, v_reg_cm_s=0.1)
+    m_ref = np.where(m > 0, m, 1.0)
+    F0, _ = mdl.forces_with_velocities(X, U, R, m_ref, W)
+    assert np.count_nonzero(np.abs(F0).sum(1)) > n // 2      # many contacts from the start
+    dt, K = 4.0e-3, 200
+    g = [-G, 0.0, 0.0]
+    U1, X1, W1 = predict_hertz(mdl, X, U, W, R, g, m, dt, K, free)
+    Ur, Xr, Wr = _predict_reference(mdl, X, U, W, R, g, m_ref, dt, K, free)
+    assert np.abs(X1 - X).max() > 0.05                       # moved several skins
+    assert np.all(X1[3] == X[3]) and np.all(U1[3] == U[3]) and np.all(W1[3] == W[3])
+    for new, ref in ((U1, Ur), (X1 - X, Xr - X), (W1, Wr)):
+        assert np.abs(new - ref).max() <= 1e-10 * np.abs(ref).max()
+
+
 # ---------------------------------------------------------------------------------------------
 def test_elastic_forces_by_hand_and_reuse_of_geometry():
     """forces(X, R) is the undamped Hertz law; min_gap the geometric gap (as ThesisRepulsion)."""
