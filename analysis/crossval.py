@@ -11,7 +11,11 @@ Outputs of ``write_comparison`` (rule ``compare``):
                  speed and whether the two agree within the combined band (sum of the bands)
   compare.csv    one row with the headline numbers of compare.json
 Uncertainty: two levels, so an *assumed* order (config second_resolution.<sim>.order) and Roache's
-safety factor 3 (analysis.compare.uncertainty).
+safety factor 3 (analysis.compare.uncertainty).  Where the test run also has a second time-step limit
+(config second_time_step, run dir dlm-dt2), its band in time (levels = mean time steps of the two runs,
+assumed order in dt) is added to the band in space: band = band_space + band_time (both bounds).
+The test run's contact model (dlm.collision.model: thesis repulsion or the matched Hertz law) is
+recorded, so that the report can set the thesis-repulsion and matched-contact comparisons side by side.
 """
 from __future__ import annotations
 
@@ -49,6 +53,21 @@ def spacing_cm(run) -> float:
             h = [L[a] / n[a] for a in range(3)]
         return float(np.prod(h) ** (1 / 3))
     return float(case["dlm"]["h_cm"])
+
+
+def mean_dt_s(run) -> float:
+    """Mean time step of a run [s] (run.json dt_s.mean; dlm)."""
+    try:
+        return float(run.info["dt_s"]["mean"])
+    except (KeyError, TypeError):
+        raise KeyError(f"{run.path}: run.json has no dt_s.mean (needed for a band in time)") from None
+
+
+def contact_model(run) -> str:
+    """dlm's collision model (thesis | hertz | none); cfddem: 'liggghts' (Hertz-Mindlin)."""
+    if run.simulator == "cfddem":
+        return "liggghts"
+    return str(run.case.get("dlm", {}).get("collision", {}).get("model", "thesis"))
 
 
 def band_two_levels(f_main, h_main, f_second, h_second, order) -> dict:
@@ -102,10 +121,12 @@ def fig_snapshots_side_by_side(test, ref, path):
     plt.close(fig)
 
 
-def comparison(test, ref, test2=None, ref2=None, orders=None) -> dict:
-    """orders: {"test": p, "ref": p}, the assumed orders of the two methods (needed with test2/ref2)."""
+def comparison(test, ref, test2=None, ref2=None, orders=None, test_dt2=None) -> dict:
+    """orders: {"test": p, "ref": p, "test_dt": q}, the assumed orders of the methods in the grid
+    spacing (needed with test2/ref2) and of the test method in the time step (needed with test_dt2)."""
     orders = orders or {}
     out = {"case": test.name, "test": test.simulator, "ref": ref.simulator, "scale": SCALE,
+           "test_contact": contact_model(test), "ref_contact": contact_model(ref),
            "trajectories": trajectory_differences(test.slug, ref.slug, scale=SCALE),
            "slug": slug_comparison(test.slug, ref.slug, test.case), "bands": {}}
     for role, main, second in (("test", test, test2), ("ref", ref, ref2)):
@@ -117,6 +138,21 @@ def comparison(test, ref, test2=None, ref2=None, orders=None) -> dict:
         out["bands"][main.simulator] = band_two_levels(
             run_metrics(main)["slug_speed_steady_cm_s"], spacing_cm(main),
             run_metrics(second)["slug_speed_steady_cm_s"], spacing_cm(second), float(order))
+    if test_dt2 is not None:
+        order = orders.get("test_dt")
+        if order is None:
+            raise KeyError(f"assumed order in the time step of the test run ({test.simulator}): missing")
+        f_main = run_metrics(test)["slug_speed_steady_cm_s"]
+        t_band = band_two_levels(f_main, mean_dt_s(test), run_metrics(test_dt2)["slug_speed_steady_cm_s"],
+                                 mean_dt_s(test_dt2), float(order))
+        t_band = {k.replace("spacing_cm", "dt_s"): v for k, v in t_band.items()}
+        space = out["bands"].get(test.simulator)
+        if space is None:
+            out["bands"][test.simulator] = dict(t_band, band_space=math.nan, band_time=t_band["band"],
+                                                time=t_band)
+        else:
+            space.update(band_space=space["band"], band_time=t_band["band"], time=t_band,
+                         band=space["band"] + t_band["band"])
     b = out["bands"]
     if test.simulator in b and ref.simulator in b:
         out["agreement"] = agree_within_bands(b[test.simulator]["value"], b[test.simulator]["band"],
@@ -128,6 +164,7 @@ def summary_row(c: dict) -> dict:
     s, tr = c["slug"], c["trajectories"]
     ph = s["phases"][0]
     row = {"case": c["case"], "test": c["test"], "ref": c["ref"],
+           "contact": f"{c.get('test_contact', '?')} vs {c.get('ref_contact', '?')}",
            f"steady_speed_{c['test']}_cm_s": ph["steady_speed_test_cm_s"],
            f"steady_speed_{c['ref']}_cm_s": ph["steady_speed_ref_cm_s"],
            "steady_speed_ratio": s["steady_speed_ratio"],
@@ -139,16 +176,18 @@ def summary_row(c: dict) -> dict:
         bd = c["bands"].get(sim)
         row[f"band_{sim}_cm_s"] = bd["band"] if bd else math.nan
         row[f"order_{sim}"] = bd["order"] if bd else math.nan
+    bd = c["bands"].get(c["test"]) or {}
+    row[f"band_{c['test']}_time_cm_s"] = bd.get("band_time", math.nan)
     a = c.get("agreement")
     row["combined_band_cm_s"] = a["combined_band"] if a else math.nan
     row["agree_within_band"] = ("yes" if a["agree"] else "no") if a else "n/a"
     return row
 
 
-def write_comparison(test, ref, outdir, test2=None, ref2=None, orders=None) -> dict:
+def write_comparison(test, ref, outdir, test2=None, ref2=None, orders=None, test_dt2=None) -> dict:
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
-    c = comparison(test, ref, test2, ref2, orders)
+    c = comparison(test, ref, test2, ref2, orders, test_dt2)
     fig_overlay(test, ref, outdir / "overlay.png")
     fig_snapshots_side_by_side(test, ref, outdir / "snapshots.png")
     atomic_write_text(outdir / "compare.json", json.dumps(c, indent=1, default=float) + "\n")
@@ -156,17 +195,22 @@ def write_comparison(test, ref, outdir, test2=None, ref2=None, orders=None) -> d
     return c
 
 
-def fig_bands(compare_jsons, path):
+def fig_bands(compare_jsons, path, hertz_jsons=()):
     """Steady slug speed of each case by both methods, with each method's Richardson band (error bar)
-    where a second resolution was run."""
+    where a second resolution was run; dlm with the matched contact law (triangles) where run."""
     cs = [json.loads(Path(p).read_text()) for p in compare_jsons]
+    hz = {c["case"]: c for c in (json.loads(Path(p).read_text()) for p in hertz_jsons)}
     fig, ax = plt.subplots(figsize=(max(4.0, 0.9 * len(cs) + 2), 3.6))
     x = np.arange(len(cs))
     for k, (role, marker) in enumerate((("test", "o"), ("ref", "s"))):
         vals = [c["slug"]["phases"][0][f"steady_speed_{role}_cm_s"] for c in cs]
         bands = [c["bands"].get(c[role], {}).get("band", 0.0) for c in cs]
-        ax.errorbar(x + (k - 0.5) * 0.2, vals, yerr=bands, fmt=marker, capsize=4,
+        ax.errorbar(x + (k - 0.5) * 0.3, vals, yerr=bands, fmt=marker, capsize=4,
                     label=f"{cs[0][role]} (bar: Richardson band)" if cs else role)
+    xs = [k for k, c in enumerate(cs) if c["case"] in hz]
+    if xs:
+        ax.plot(np.array(xs) - 0.05, [hz[cs[k]["case"]]["slug"]["phases"][0]["steady_speed_test_cm_s"] for k in xs],
+                "^", label="dlm, matched Hertz contact")
     ax.set_xticks(x, [c["case"] for c in cs])
     ax.set_ylabel("steady slug speed along the flow (cm/s)")
     ax.grid(alpha=0.3)

@@ -91,6 +91,33 @@ def compare_table(compare_csvs) -> pd.DataFrame:
     return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
 
 
+def _is_hertz(p) -> bool:
+    return Path(p).parent.parent.name == "compare-hertz"
+
+
+def contact_decomposition(main: pd.DataFrame, hertz: pd.DataFrame) -> pd.DataFrame:
+    """Per case run with both contact laws in dlm: the dlm - cfddem difference of the steady slug speed
+    split into the contact-model part (dlm thesis repulsion - dlm matched Hertz: same fluid method,
+    different contact law) and the fluid-coupling part (dlm matched Hertz - cfddem: same contact law,
+    different fluid methods); both in cm/s and in % of the cfddem speed."""
+    rows = []
+    for _, h in hertz.iterrows():
+        m = main[main["case"] == h["case"]]
+        if m.empty:
+            continue
+        m = m.iloc[0]
+        test, refsim = m["test"], m["ref"]            # dlm and cfddem (or their stand-ins)
+        thesis, matched, ref = (m[f"steady_speed_{test}_cm_s"], h[f"steady_speed_{h['test']}_cm_s"],
+                                m[f"steady_speed_{refsim}_cm_s"])
+        pct = lambda d: 100.0 * d / abs(ref) if ref else math.nan
+        rows.append({"case": h["case"], "dlm thesis (cm/s)": thesis, "dlm hertz (cm/s)": matched,
+                     "cfddem (cm/s)": ref, "total dlm - cfddem": thesis - ref,
+                     "contact: thesis - hertz": thesis - matched, "coupling: hertz - cfddem": matched - ref,
+                     "contact (%)": pct(thesis - matched), "coupling (%)": pct(matched - ref),
+                     "dlm band (cm/s)": m.get(f"band_{test}_cm_s", math.nan)})
+    return pd.DataFrame(rows)
+
+
 def band_assumptions(compare_csvs) -> list[str]:
     seen = {}
     for p in compare_csvs:
@@ -111,7 +138,9 @@ def write_report(out, results, profile, readme, compare_csvs, claims_csv, figure
           "Contents: " + " · ".join(SECTIONS) + "\n"]
     # cross-validation
     md.append(f"## {SECTIONS[0]}\n")
-    cmp = compare_table(compare_csvs)
+    main_csvs = [p for p in compare_csvs if not _is_hertz(p)]
+    hertz_csvs = [p for p in compare_csvs if _is_hertz(p)]
+    cmp = compare_table(main_csvs)
     if cmp.empty:
         md.append("Not run: the profile needs both simulators (config key `simulators`).\n")
     else:
@@ -119,16 +148,35 @@ def write_report(out, results, profile, readme, compare_csvs, claims_csv, figure
                   "method, their ratio dlm/cfddem, the difference in time to 90 % of the steady speed, the "
                   "difference in the final rise (+) or fall (−) of the centre of mass, RMS and maximum "
                   "differences of the trajectories divided by the range of the cfddem trajectory, and each "
-                  "method's Richardson band on its steady speed (from its second resolution; empty where none "
-                  "was run); *agree* = |difference| ≤ sum of the two bands.\n")
+                  "method's Richardson band on its steady speed (from its second resolution, plus for dlm the "
+                  "band in time from its second time-step limit where run, also shown alone; empty where none "
+                  "was run); *agree* = |difference| ≤ sum of the two bands. dlm uses the thesis's repulsion "
+                  "(eqs 12–13), cfddem LIGGGHTS's Hertz–Mindlin.\n")
         md.append(md_table(cmp.drop(columns=["test", "ref"])) + "\n")
-        bands_png = Path(compare_csvs[0]).parent.parent / "bands.png"
+        bands_png = Path(main_csvs[0]).parent.parent / "bands.png"
         from .crossval import fig_bands
-        fig_bands([Path(p).with_name("compare.json") for p in compare_csvs], bands_png)
+        fig_bands([Path(p).with_name("compare.json") for p in main_csvs], bands_png,
+                  hertz_jsons=[Path(p).with_name("compare.json") for p in hertz_csvs])
         md.append(f"![steady slug speeds with Richardson bands]({rel(bands_png)})\n")
-        md += band_assumptions(compare_csvs) + [""]
-        md += [f"Per case: `{rel(Path(p).parent)}/compare.json` holds every number." for p in compare_csvs[:1]]
+        md += band_assumptions(main_csvs) + [""]
+        md += [f"Per case: `{rel(Path(p).parent)}/compare.json` holds every number." for p in main_csvs[:1]]
         md.append("")
+        md.append("### Matched contact: dlm with the Hertz law vs cfddem\n")
+        hz = compare_table(hertz_csvs)
+        if hz.empty:
+            md.append("Not run (profile key `matched_contact`).\n")
+        else:
+            md.append("The same comparison with dlm run with the CFD-DEM reference's contact law "
+                      "(`dlm.collision.model: hertz`: Hertz normal force with LIGGGHTS's restitution damping "
+                      "and Coulomb friction, the `contact:` parameters of the case, dlm/contact_hertz.py), so "
+                      "both methods share one contact law.\n")
+            md.append(md_table(hz.drop(columns=["test", "ref"]).dropna(axis=1, how="all")) + "\n")
+            md.append("Split of the dlm − cfddem difference in steady slug speed: *contact* = dlm with the "
+                      "thesis's repulsion − dlm with the matched law (same fluid method), *coupling* = dlm with "
+                      "the matched law − cfddem (same contact law: resolved vs unresolved fluid coupling).\n")
+            md.append(md_table(contact_decomposition(cmp, hz)) + "\n")
+            md += [f"Per case: `{rel(Path(p).parent)}/compare.json`." for p in hertz_csvs[:1]]
+            md.append("")
     # claims
     md.append(f"## {SECTIONS[1]}\n")
     claims = pd.read_csv(claims_csv, keep_default_na=False)

@@ -96,7 +96,9 @@ def write_run(out, case, layer_speeds=(1.0, 2.0, 3.0), layer_rises=(0.0, 0.05, 0
     write_run_json(out / "run.json", {
         "case": case, "simulator": simulator, "synthetic": True, "git_revision": git_revision(),
         "versions": package_versions(), "wall_time_s": 0.0, "steps": len(times) - 1,
-        "ms_per_step": 0.0})
+        "ms_per_step": 0.0,
+        # the time-step limit the case asks for (the trajectories do not depend on it)
+        "dt_s": {"mean": float(case.get("dlm", {}).get("dt_max_s", dt))}})
     return times
 
 

@@ -45,6 +45,19 @@ profiles:
       cases: [A, A-duct, E, F, G]
       dlm: {order: 2, set: {dlm.h_cm: 0.05, dlm.collision.range_h: 0.75}}
       cfddem: {order: 1, set: {cfddem.cell_size_cm: 0.3}}
+    # a second time-step limit of dlm (dt_max and CFL halved) at the profile's grid, for a band in time
+    # added to the band in space (runs into <results>/dlm-dt2/<case>/); order: assumed order in dt, 1
+    # (Marchuk-Yanenko operator splitting, thesis §4.6)
+    second_time_step:
+      cases: [A, A-duct, E, F, G]
+      order: 1
+      set: {dlm.dt_max_s: 5.0e-4, dlm.cfl: 0.2}
+    # dlm with the CFD-DEM reference's contact law (Hertz + restitution damping + Coulomb friction from the
+    # case's contact: section) in place of the thesis's repulsion; runs into <results>/dlm-hertz/<case>/,
+    # compared with cfddem in <results>/compare-hertz/<case>/
+    matched_contact:
+      cases: [A, A-duct, B, C, D, E, F, G]
+      set: {dlm.collision.model: hertz}
   smoke:
     description: pipeline check, h = R/2 = 0.05 cm, 0.03 s; event times scaled into the short run
     results: results/smoke
@@ -61,3 +74,10 @@ profiles:
       cases: [A]
       dlm: {order: 2, set: {dlm.h_cm: 0.1, dlm.collision.range_h: 0.375}}
       cfddem: {order: 1, set: {cfddem.cell_size_cm: 0.3}}
+    second_time_step:
+      cases: [A]
+      order: 1
+      set: {dlm.dt_max_s: 5.0e-4, dlm.cfl: 0.2}
+    matched_contact:
+      cases: [A]
+      set: {dlm.collision.model: hertz}

@@ -22,8 +22,25 @@ import copy
 import math
 from pathlib import Path
 
+import re
+
 import numpy as np
 import yaml
+
+
+class _CaseLoader(yaml.SafeLoader):
+    """YAML 1.1 loader that also reads exponent floats without a dot (5e-4, 1E3) as numbers, as
+    YAML 1.2 does; plain PyYAML would keep them as strings and the case check would refuse them."""
+
+
+_CaseLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+    list("-+0123456789"))
+
+
+def _yaml_load(text):
+    return yaml.load(text, Loader=_CaseLoader)
 
 
 class CaseError(ValueError):
@@ -231,7 +248,7 @@ def apply_overrides(raw: dict, overrides, src="--set") -> dict:
         if _field_at(key) is None or isinstance(_field_at(key), dict):
             raise CaseError(f"{src}: key '{key}' = {text!r}: unknown key")
         try:
-            value = yaml.safe_load(text)
+            value = _yaml_load(text)
         except yaml.YAMLError as exc:
             raise CaseError(f"{src}: key '{key}' = {text!r}: not valid YAML ({exc.problem})")
         node = raw
@@ -339,7 +356,7 @@ def load_case(path, overrides=None) -> dict:
     except OSError as exc:
         raise CaseError(f"{src}: cannot read case file ({exc.strerror})")
     try:
-        raw = yaml.safe_load(text)
+        raw = _yaml_load(text)
     except yaml.YAMLError as exc:
         raise CaseError(f"{src}: not valid YAML: {str(exc).splitlines()[0]}")
     raw = apply_overrides(raw or {}, overrides, src=src + " --set")

@@ -151,3 +151,13 @@ def test_duct_has_side_walls_and_b_is_more_compact():
     for c in (a, b):
         X = particle_positions(c)
         assert X[:, 0].mean() < 0.9 / 2 + 0.1 + 0.05
+
+
+def test_exponent_floats_without_a_dot_are_numbers():
+    """`--set dlm.dt_max_s=5e-4` and `dt_max_s: 5e-4` in a case file mean 5e-4 s (YAML 1.2 reading);
+    a word that merely looks like one stays text and is refused with the key named."""
+    from slugflow.case import CaseError, load_case
+    case = load_case(Path("cases/A.yaml"), ["dlm.dt_max_s=5e-4", "dlm.cfl=2E-1"])
+    assert case["dlm"]["dt_max_s"] == 5e-4 and case["dlm"]["cfl"] == 0.2
+    with pytest.raises(CaseError, match="dlm.dt_max_s"):
+        load_case(Path("cases/A.yaml"), ["dlm.dt_max_s=e-4"])

@@ -178,6 +178,51 @@ def test_comparison_of_synthetic_runs_returns_the_known_ratio_and_band(tmp_path)
         assert (tmp_path / "out" / f).read_bytes()[:4] == b"\x89PNG"
 
 
+def test_band_in_time_adds_to_the_band_in_space(tmp_path):
+    """A second time-step limit (dt halved) whose run is 1.1x faster: with order 1 in dt the error of
+    the (coarser) main run is 2^1 |f - f_dt2| / (2^1 - 1), band in time 3x that; total = space + time; the
+    contact models of both runs are recorded."""
+    from analysis.crossval import write_comparison
+    from analysis.runs import load_run
+    from analysis.synthetic import write_run
+    from slugflow.case import load_case
+    over = ["run.end_time_s=0.03", "run.output_interval_s=0.005", "dlm.h_cm=0.05"]
+    write_run(tmp_path / "dlm", load_case("cases/A.yaml", over), layer_speeds=(2, 4, 6), tau=0.003, simulator="dlm")
+    write_run(tmp_path / "cfd", load_case("cases/A.yaml", over), layer_speeds=(1, 2, 3), tau=0.003,
+              simulator="cfddem")
+    write_run(tmp_path / "dlm2", load_case("cases/A.yaml", over + ["dlm.h_cm=0.1"]),
+              layer_speeds=(2.4, 4.8, 7.2), tau=0.003, simulator="dlm")
+    write_run(tmp_path / "dt2", load_case("cases/A.yaml", over + ["dlm.dt_max_s=0.0005"]),
+              layer_speeds=(2.2, 4.4, 6.6), tau=0.003, simulator="dlm")
+    runs = {k: load_run(tmp_path / k) for k in ("dlm", "cfd", "dlm2", "dt2")}
+    c = write_comparison(runs["dlm"], runs["cfd"], tmp_path / "out", test2=runs["dlm2"],
+                         orders={"test": 2, "test_dt": 1}, test_dt2=runs["dt2"])
+    b = c["bands"]["dlm"]
+    u = b["value"]
+    assert b["band_space"] == pytest.approx(3 * 0.2 * u / 3, rel=1e-6)
+    assert b["band_time"] == pytest.approx(3 * 2 * 0.1 * u / 1, rel=1e-6)
+    assert b["band"] == pytest.approx(b["band_space"] + b["band_time"], rel=1e-12)
+    assert b["time"]["ratio"] == pytest.approx(2.0) and b["time"]["order"] == 1
+    assert c["test_contact"] == "thesis" and c["ref_contact"] == "liggghts"
+    row = pd.read_csv(tmp_path / "out" / "compare.csv", keep_default_na=False)
+    assert float(row["band_dlm_time_cm_s"].iloc[0]) == pytest.approx(b["band_time"], rel=1e-9)
+    with pytest.raises(KeyError, match="order in the time step"):
+        write_comparison(runs["dlm"], runs["cfd"], tmp_path / "out2", test_dt2=runs["dt2"])
+
+
+def test_contact_decomposition_splits_the_difference():
+    """thesis - cfddem = (thesis - hertz) + (hertz - cfddem), per case, in cm/s and % of cfddem."""
+    from analysis.report import contact_decomposition
+    main = pd.DataFrame([{"case": "A", "test": "dlm", "ref": "cfddem", "steady_speed_dlm_cm_s": 20.0,
+                          "steady_speed_cfddem_cm_s": 23.0, "band_dlm_cm_s": 1.0}])
+    hz = pd.DataFrame([{"case": "A", "test": "dlm", "ref": "cfddem", "steady_speed_dlm_cm_s": 21.5,
+                        "steady_speed_cfddem_cm_s": 23.0}])
+    d = contact_decomposition(main, hz).iloc[0]
+    assert d["contact: thesis - hertz"] == pytest.approx(-1.5) and d["coupling: hertz - cfddem"] == pytest.approx(-1.5)
+    assert d["total dlm - cfddem"] == pytest.approx(d["contact: thesis - hertz"] + d["coupling: hertz - cfddem"])
+    assert d["coupling (%)"] == pytest.approx(-150 / 23)
+
+
 def test_claims_pivot_puts_the_simulators_side_by_side():
     from analysis.report import claims_pivot
     rows = [{"simulator": s, "claim": 1, "cases": "A", "metric": m, "expected": "> 0", "value": v, "holds": h}

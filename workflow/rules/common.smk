@@ -78,11 +78,34 @@ for _c in RES2.get("cases") or []:
         raise ValueError(f"config: key 'profiles.{PROFILE}.second_resolution.cases' = {_c!r}: not in 'cases'")
 
 
+# dlm variants of the profile, each a run directory of its own beside dlm/:
+#   dlm-dt2    second_time_step: a second (halved) time-step limit, for a band in time
+#   dlm-hertz  matched_contact: the CFD-DEM reference's contact law instead of the thesis's repulsion,
+#              compared with cfddem in compare-hertz/<case>
+DT2 = PROF.get("second_time_step") or {}
+HERTZ = PROF.get("matched_contact") or {}
+
+
+def _variant_cases(key, spec):
+    listed = spec.get("cases") or CASES
+    for c in listed:
+        if c not in CASES:
+            raise ValueError(f"config: key 'profiles.{PROFILE}.{key}.cases' = {c!r}: not in 'cases'")
+    return list(listed) if spec else []
+
+
+DT2_CASES = _variant_cases("second_time_step", DT2) if "dlm" in SIMULATORS else []
+HERTZ_CASES = _variant_cases("matched_contact", HERTZ) if "dlm" in SIMULATORS else []
+DLM_VARIANTS = {"dlm-dt2": DT2, "dlm-hertz": HERTZ}
+
+
 def level_args(sim, rundir, case):
-    """Extra `--set` arguments of a run directory: the second resolution's for <sim>-res2."""
+    """Extra `--set` arguments of a run directory: the second resolution's for <sim>-res2, the
+    variant's for dlm-dt2 and dlm-hertz."""
     if rundir == sim:
         return ""
-    return " " + " ".join(f"--set {shlex.quote(o)}" for o in case_overrides(f"cases/{case}.yaml", RES2[sim]))
+    spec = RES2[sim] if rundir == f"{sim}-res2" else DLM_VARIANTS[rundir]
+    return " " + " ".join(f"--set {shlex.quote(o)}" for o in case_overrides(f"cases/{case}.yaml", spec))
 
 
 def res2_dir(sim, case):
@@ -90,21 +113,29 @@ def res2_dir(sim, case):
     return f"{RES}/{sim}-res2/{case}" if sim in RES2_SIMS and case in RES2_CASES else None
 
 
-def compare_inputs(case):
-    files = run_files("dlm", case) + run_files("cfddem", case)
-    for sim in ("dlm", "cfddem"):
-        d = res2_dir(sim, case)
-        if d:
-            files += [f"{d}/{f}" for f in ("slug.csv", "particles.parquet", "run.json")]
-    return files
+def _run_dirs(cmp, case):
+    """(test run dir, its second resolution or None, its second time step or None, reference run dir,
+    its second resolution or None) of the comparison directory cmp (compare | compare-hertz)."""
+    ref, ref2 = f"{RES}/cfddem/{case}", res2_dir("cfddem", case)
+    if cmp == "compare-hertz":
+        return f"{RES}/dlm-hertz/{case}", None, None, ref, ref2
+    dt2 = f"{RES}/dlm-dt2/{case}" if case in DT2_CASES else None
+    return f"{RES}/dlm/{case}", res2_dir("dlm", case), dt2, ref, ref2
 
 
-def compare_args(case):
-    args = [f"{RES}/dlm/{case}", f"{RES}/cfddem/{case}", f"{RES}/compare/{case}"]
-    for role, sim in (("test", "dlm"), ("ref", "cfddem")):
-        d = res2_dir(sim, case)
-        if d:
-            args += [f"--{role}2", d, f"--order-{role}", str(RES2[sim]["order"])]
+def compare_inputs(cmp, case):
+    return [f"{d}/{f}" for d in _run_dirs(cmp, case) if d for f in ("slug.csv", "particles.parquet", "run.json")]
+
+
+def compare_args(cmp, case):
+    test, test2, dt2, ref, ref2 = _run_dirs(cmp, case)
+    args = [test, ref, f"{RES}/{cmp}/{case}"]
+    if test2:
+        args += ["--test2", test2, "--order-test", str(RES2["dlm"]["order"])]
+    if ref2:
+        args += ["--ref2", ref2, "--order-ref", str(RES2["cfddem"]["order"])]
+    if dt2:
+        args += ["--test-dt2", dt2, "--order-test-dt", str(DT2["order"])]
     return " ".join(shlex.quote(a) for a in args)
 
 
@@ -112,9 +143,17 @@ COMPARE = "dlm" in SIMULATORS and "cfddem" in SIMULATORS
 COMPARE_FILES = ["overlay.png", "snapshots.png", "compare.json", "compare.csv"]
 
 
+def compare_dirs():
+    """(cmp, case) of every comparison: dlm (thesis repulsion) and, for matched_contact's cases,
+    dlm-hertz, each against cfddem."""
+    if not COMPARE:
+        return []
+    return [("compare", c) for c in CASES] + [("compare-hertz", c) for c in HERTZ_CASES]
+
+
 def all_compare_csv():
-    return [f"{RES}/compare/{c}/compare.csv" for c in CASES] if COMPARE else []
+    return [f"{RES}/{m}/{c}/compare.csv" for m, c in compare_dirs()]
 
 
 def all_compare_figures():
-    return [f"{RES}/compare/{c}/{f}" for c in CASES for f in ("overlay.png", "snapshots.png")] if COMPARE else []
+    return [f"{RES}/{m}/{c}/{f}" for m, c in compare_dirs() for f in ("overlay.png", "snapshots.png")]

@@ -2,20 +2,23 @@
 # was run) and the single report of a profile.  Uses the helpers of common.smk.
 
 
+# {cmp}: compare (dlm with the thesis's repulsion) or compare-hertz (dlm with the matched contact law)
 rule compare:
     input:
-        lambda wildcards: compare_inputs(wildcards.case),
+        lambda wildcards: compare_inputs(wildcards.cmp, wildcards.case),
     output:
-        [f"{RES}/compare/{{case}}/{f}" for f in COMPARE_FILES],
+        [f"{RES}/{{cmp}}/{{case}}/{f}" for f in COMPARE_FILES],
     params:
         python=PYTHON,
-        args=lambda wildcards: compare_args(wildcards.case),
+        args=lambda wildcards: compare_args(wildcards.cmp, wildcards.case),
+    wildcard_constraints:
+        cmp="compare|compare-hertz",
     conda:
         "../envs/slugflow.yaml"
     log:
-        f"logs/{PROFILE}/compare/{{case}}.log",
+        f"logs/{PROFILE}/{{cmp}}/{{case}}.log",
     benchmark:
-        f"benchmarks/{PROFILE}/compare/{{case}}.tsv"
+        f"benchmarks/{PROFILE}/{{cmp}}/{{case}}.tsv"
     shell:
         "{params.python} -m analysis.cli compare {params.args} > {log} 2>&1"
 

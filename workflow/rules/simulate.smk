@@ -1,6 +1,7 @@
 # simulate: one dlm run per case.  dlm writes its files atomically and exits non-zero on failure;
 # Snakemake then deletes whatever outputs exist, so a failed run never counts as done.
-# One rule for both resolutions: {dlmdir} is dlm (the profile's grid) or dlm-res2 (its second_resolution).
+# One rule for every level: {dlmdir} is dlm (the profile's grid), dlm-res2 (its second_resolution),
+# dlm-dt2 (its second_time_step) or dlm-hertz (its matched_contact).
 
 
 rule dlm_run:
@@ -16,7 +17,7 @@ rule dlm_run:
         resume=lambda wildcards, output: resume_arg(Path(output.info).parent),
         dlm=DLM,
     wildcard_constraints:
-        dlmdir="dlm|dlm-res2",
+        dlmdir="dlm|dlm-res2|dlm-dt2|dlm-hertz",
     threads: THREADS
     conda:
         "../envs/slugflow.yaml"
