@@ -33,8 +33,23 @@ under g that is 2 v_reg/(mu g)); ``max_substep`` returns the smaller of the two.
 
 ``predict_hertz`` is the thesis's eq. 29 sub-stepping (dlm/collisions.py ``predict``) with this
 velocity-dependent law: forces at (X, U, W) and at the predicted (X*, U*, W*), and the angular
-velocity advanced by the contact torques through the same excess moment of inertia
-(2/5) m_excess R^2 as the excess mass.
+velocity advanced by the contact torques.
+
+Which mass the contact decelerates (our choice, measured): eq. 29 integrates the collision with the
+*excess* mass m_e = (rho_p - rho_f) V, which is what the constraint step (eq. 30) needs as excess
+momentum.  For a contact law whose impulse depends on the colliding masses that is wrong in a
+liquid: a collision of two bodies of mass m_e exchanges an impulse ~ 2 m_e v, at rho_p = 1.01 a
+hundredth of what stops two rigid spheres of mass m_p = rho_p V (the fluid inside a rigid particle
+moves with it), so approaching spheres hardly slow down and sink into each other (case B at
+h = 0.05 cm: overlaps beyond R/2 within 0.24 s).  So when the model knows the fluid density
+(``make_hertz_model`` sets it from the case), the sub-steps integrate
+    m_p dU/dt = m_e g + F(X, U, W),   (2/5) m_p R^2 dW/dt = T(X, U, W)
+(the rigid particle's mass and moment of inertia, the hydrodynamic force left to the fluid steps,
+as in resolved IBM-DEM couplings, e.g. Kempe & Froehlich 2012, J. Fluid Mech. 709), and the
+velocities handed to the constraint carry the same momentum change as excess momentum:
+U_half = U + (m_p/m_e)(U_end - U), W_half likewise; X_half is the end of the sub-steps.  Gravity is
+unchanged by this (U_half = U + g dt + J/m_e).  With fluid density 0 (vacuum, the binary-collision
+tests) m_p = m_e and this is eq. 29 as printed.
 
 Wiring (``dlm.collision.model: hertz``): build with ``make_hertz_model(case)``; in the step call
 ``U_half, X_half, W_half = predict_hertz(model, X, U, W, R, g, m_pred, dt, K, free)`` in place of
@@ -83,8 +98,11 @@ class HertzContact(CollisionModel):
     """
 
     def __init__(self, box_cm, walls, young_modulus_dyn_cm2, poisson_ratio, restitution,
-                 friction, v_reg_cm_s=1.0e-2, limit_force=False):
+                 friction, v_reg_cm_s=1.0e-2, limit_force=False, fluid_density_g_cm3=0.0):
         self.geometry = _Box(box_cm, walls)
+        # fluid density: the contact sub-steps then move the rigid mass rho_p V (see predict_hertz)
+        self.fluid_density = _positive("fluid_density_g_cm3", fluid_density_g_cm3, "g/cm^3",
+                                       allow_zero=True)
         self.young = _positive("young_modulus_dyn_cm2", young_modulus_dyn_cm2, "dyn/cm^2")
         self.poisson = _positive("poisson_ratio", poisson_ratio, "-", allow_zero=True, upper=0.4999)
         self.restitution = _positive("restitution", restitution, "-", upper=1.0)
@@ -169,7 +187,8 @@ def make_hertz_model(case, softening=None, v_reg_cm_s=1.0e-2) -> HertzContact:
     softening = _positive("young_modulus_softening", softening, "-")
     walls = [b == "wall" for b in case["domain"]["boundaries"]]
     return HertzContact(case["domain"]["size_cm"], walls, c["young_modulus_dyn_cm2"] * softening,
-                        c["poisson_ratio"], c["restitution"], c["friction"], v_reg_cm_s=v_reg_cm_s)
+                        c["poisson_ratio"], c["restitution"], c["friction"], v_reg_cm_s=v_reg_cm_s,
+                        fluid_density_g_cm3=case["fluid"]["density_g_cm3"])
 
 
 def predict_hertz(model, X, U, W, R, g, m_excess, dt, K, free):
@@ -177,10 +196,13 @@ def predict_hertz(model, X, U, W, R, g, m_excess, dt, K, free):
 
         m dU/dt = m g + F(X, U, W),   I dW/dt = T(X, U, W),   dX/dt = U,   I = (2/5) m R^2,
 
-    with m = m_excess:  U* = U + (g + F/m) tau, W* = W + T/I tau, X* = X + (U + U*)/2 tau,
-    then U' = U + (g + (F + F*)/2/m) tau, W' = W + (T + T*)/2/I tau, X <- X + (U + U')/2 tau, where
-    F*, T* are evaluated at (X*, U*, W*).  Non-free particles keep X, U, W (they still push the free
-    ones).  tau must resolve the contact (``HertzContact.max_substep``).  Returns (U, X, W).
+    with m = m_excess (fluid density 0) or the rigid mass m_p = m_excess + rho_f V and g scaled by
+    m_excess/m_p (see the module docstring):  U* = U + (g + F/m) tau, W* = W + T/I tau,
+    X* = X + (U + U*)/2 tau, then U' = U + (g + (F + F*)/2/m) tau, W' = W + (T + T*)/2/I tau,
+    X <- X + (U + U')/2 tau, where F*, T* are evaluated at (X*, U*, W*); with m_p the returned U, W
+    are U + (m_p/m_excess)(U' - U) (the excess momentum the constraint needs).  Non-free particles
+    keep X, U, W (they still push the free ones).  tau must resolve the contact
+    (``HertzContact.max_substep``).  Returns (U, X, W).
 
     The loop runs compiled (``contact_kernels.predict_hertz_kernel``) with a Verlet pair list;
     the forces are those of ``forces_with_velocities`` (to round-off: summation order)."""
@@ -193,7 +215,12 @@ def predict_hertz(model, X, U, W, R, g, m_excess, dt, K, free):
     if n == 0:
         return U.copy(), X.copy(), W.copy()
     tau = dt / K
-    gf = np.ascontiguousarray(np.where(free[:, None], g[None, :], 0.0))
+    m_rigid = m + model.fluid_density * (4.0 / 3.0) * math.pi * R ** 3
+    rigid = model.fluid_density > 0.0
+    gscale = np.where(rigid & free, m / np.where(free, m_rigid, 1.0), 1.0)
+    gf = np.ascontiguousarray(np.where(free[:, None], g[None, :] * gscale[:, None], 0.0))
+    m_excess = m
+    m = m_rigid if rigid else m
     m_safe = np.where(m > 0, m, 1.0)                 # non-free particles may have m <= 0
     inv_m = np.where(free, 1.0 / m_safe, 0.0)
     inv_i = np.where(free, 1.0 / (0.4 * m_safe * R ** 2), 0.0)
@@ -214,4 +241,8 @@ def predict_hertz(model, X, U, W, R, g, m_excess, dt, K, free):
                          geo.periodic, model._contact_layout(R), ncell_list, skin, model.yeff,
                          model.damping, model.friction, model.v_reg, model.limit_force,
                          X_out, U_out, W_out)
+    if rigid:      # momentum change of the rigid mass, handed on as excess momentum
+        amp = np.where(free, m_rigid / np.where(free, m_excess, 1.0), 0.0)[:, None]
+        U_out = U + amp * (U_out - U)
+        W_out = W + amp * (W_out - W)
     return U_out, X_out, W_out

@@ -186,6 +186,33 @@ def test_substepped_predictor_resolves_a_bounce_inside_one_fluid_step():
     assert -W1[0, 1] * R0 == pytest.approx(U1[0, 2], rel=0.01)
 
 
+def test_in_a_liquid_the_contact_stops_the_rigid_mass():
+    """rho_p = 1.01 in a liquid of 1 g/cm^3, wall impact at v inside one step (no fluid): the excess
+    momentum handed to the constraint is that of the rigid sphere rebounding at e v,
+    m_e (U_half - U) = m_p (1 + e) v, not the excess mass's m_e (1 + e) v (eq. 29 as printed, 100x
+    smaller); gravity still enters as U_half = U + g dt; the sphere's path X_half is the rigid one."""
+    e, v, rho_p, rho_f = 0.6, 10.0, 1.01, 1.0
+    V = 4.0 / 3.0 * math.pi * R0 ** 3
+    m_p, m_e = rho_p * V, (rho_p - rho_f) * V
+    liquid, vacuum = model(e, fluid_density_g_cm3=rho_f), model(e)
+    tc = liquid.contact_time(R0, m_p, v)
+    X = np.array([[R0, 1.0, 1.0]])
+    U = np.array([[-v, 0.0, 0.0]])
+    R, free = np.array([R0]), np.array([True])
+    U1, X1, _ = predict_hertz(liquid, X, U, np.zeros((1, 3)), R, [0, 0, 0], np.array([m_e]), 3 * tc, 600, free)
+    assert m_e * (U1[0, 0] - U[0, 0]) == pytest.approx(m_p * (1 + e) * v, rel=0.01)
+    # the same rigid sphere in vacuum (mass m_p, eq. 29 exact) follows the same path
+    U2, X2, _ = predict_hertz(vacuum, X, U, np.zeros((1, 3)), R, [0, 0, 0], np.array([m_p]), 3 * tc, 600, free)
+    assert X1 == pytest.approx(X2, abs=1e-12) and U2[0, 0] == pytest.approx(e * v, rel=0.01)
+    # free flight under gravity: U_half = U + g dt, as eq. 29
+    Xf = np.array([[1.0, 1.0, 1.0]])
+    U3, _, _ = predict_hertz(liquid, Xf, U, np.zeros((1, 3)), R, [-G, 0, 0], np.array([m_e]), 1e-3, 10, free)
+    assert U3[0] == pytest.approx(U[0] + np.array([-G * 1e-3, 0, 0]), abs=1e-9)
+    # rho_p = rho_f leaves no excess momentum to carry the impulse: refused (_check_step)
+    with pytest.raises(ValueError, match="m_excess"):
+        predict_hertz(liquid, X, U, np.zeros((1, 3)), R, [0, 0, 0], np.array([0.0]), 3 * tc, 60, free)
+
+
 def _predict_reference(mdl, X, U, W, R, g, m, dt, K, free):
     """predict_hertz's Heun sub-steps written out in numpy, with forces_with_velocities (a cell
     list per evaluation) for the forces."""
@@ -337,9 +364,9 @@ def test_make_hertz_model_from_case():
     case = {"domain": {"size_cm": [1.8, 0.8, 3.6], "boundaries": ["wall", "periodic", "periodic"]},
             "contact": {"young_modulus_dyn_cm2": 5e7, "poisson_ratio": 0.3, "restitution": 0.9,
                         "friction": 0.3},
-            "cfddem": {"young_modulus_softening": 0.1}}
+            "cfddem": {"young_modulus_softening": 0.1}, "fluid": {"density_g_cm3": 1.0}}
     mdl = make_hertz_model(case)
-    assert mdl.young == pytest.approx(5e6)
+    assert mdl.young == pytest.approx(5e6) and mdl.fluid_density == 1.0
     assert list(mdl.geometry.walls) == [True, False, False]
     assert make_hertz_model(case, softening=1.0).young == pytest.approx(5e7)
 
