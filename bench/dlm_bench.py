@@ -25,12 +25,14 @@ from dlm.simulation import SUBSTEPS, Simulation  # noqa: E402
 
 
 def bare_solves_once(sim, f, nu_dt):
-    """Time of 3 Helmholtz + 1 Poisson solves on the simulation's grid (same solver objects)."""
+    """Times (total, Helmholtz part) of 3 Helmholtz + 1 Poisson solves on the simulation's grid
+    (same solver objects)."""
     t0 = time.perf_counter()
     for c in range(3):
         sim.helmholtz[c].solve(f[c], nu_dt, out=f[c])
+    t1 = time.perf_counter()
     sim.poisson.solve(f[3], out=f[3])
-    return time.perf_counter() - t0
+    return time.perf_counter() - t0, t1 - t0
 
 
 def main():
@@ -49,20 +51,28 @@ def main():
     # steps and bare solves interleaved, medians of each: robust to the load of a shared machine
     f = [np.random.default_rng(c).standard_normal(sim.grid.n) for c in range(4)]
     sim.timers = dict.fromkeys(SUBSTEPS, 0.0)
-    t_step, t_solve = [], []
+    t_step, t_solve, t_helm = [], [], []
+    t_sub = {k: [] for k in SUBSTEPS}
     for _ in range(args.steps):
+        before = dict(sim.timers)
         t0 = time.perf_counter()
         dt, _ = sim.time_step_limit()
         sim.step(dt)
         t_step.append(time.perf_counter() - t0)
-        t_solve.append(bare_solves_once(sim, f, 1.0e-4))
+        for k in SUBSTEPS:
+            t_sub[k].append(sim.timers[k] - before[k])
+        ts, th = bare_solves_once(sim, f, 1.0e-4)
+        t_solve.append(ts)
+        t_helm.append(th)
     step, solve = float(np.median(t_step)), float(np.median(t_solve))
     tot = sum(sim.timers.values())
     print(f"step (median, incl. dt and loop overhead): {1e3 * step:8.2f} ms  (mean {1e3 * np.mean(t_step):.2f})")
+    print("  sub-step      mean ms  share   median ms")
     for k in SUBSTEPS:
-        print(f"  {k:<11s} {1e3 * sim.timers[k] / args.steps:8.2f} ms  {100 * sim.timers[k] / tot:5.1f} %")
+        print(f"  {k:<11s} {1e3 * sim.timers[k] / args.steps:8.2f}  {100 * sim.timers[k] / tot:5.1f} %  "
+              f"{1e3 * np.median(t_sub[k]):8.2f}")
     print(f"bare fast solves, 3 Helmholtz + 1 Poisson (median): {1e3 * solve:8.2f} ms  "
-          f"(mean {1e3 * np.mean(t_solve):.2f})")
+          f"(mean {1e3 * np.mean(t_solve):.2f}; 3 Helmholtz alone: median {1e3 * np.median(t_helm):.2f})")
     print(f"ratio step / bare solves (medians, interleaved): {step / solve:.2f}   (target <= 1.3)")
     print(f"peak memory (max RSS): {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB "
           f"(target <= 1024 MB)")

@@ -43,22 +43,66 @@ def _row(c, rx, ry, rz, J):
         J[4] = -rx
 
 
+@njit(cache=True, inline="always")
+def _wrap(i, n):
+    """i % n, without the integer division for the usual 0 <= i < n."""
+    if 0 <= i < n:
+        return i
+    return i % n
+
+
+@njit(cache=True, inline="always")
+def _k_window(q, R, x, h, o, lo, hi):
+    """Indices k in [lo, hi] of a row at squared distance q from the centre that can lie inside
+    the sphere (phi > 0 needs |r| < R); one cell of margin, so the skipped points are exactly those
+    with phi = 0."""
+    rz = math.sqrt(max(R * R - q, 0.0))
+    return max(lo, int(math.floor((x - rz) / h - o)) - 1), min(hi, int(math.ceil((x + rz) / h - o)) + 1)
+
+
+@njit(cache=True, inline="always")
+def _charge(p, X, h, rho_l, ml_ijk, ml_val, ml_start, FT):
+    """FT[p] = sum rho_L h^3 Lam_c J_c over the stored multipliers of particle p (J_c = [e_c, r x e_c],
+    r about X[p]): the force and torque the multipliers exerted on the fluid."""
+    h3 = h * h * h
+    J = np.empty(6)
+    for q in range(6):
+        FT[p, q] = 0.0
+    for c in range(3):
+        o0 = 0.0 if c == 0 else 0.5
+        o1 = 0.0 if c == 1 else 0.5
+        o2 = 0.0 if c == 2 else 0.5
+        for e in range(ml_start[c, p], ml_start[c, p + 1]):
+            lam = ml_val[c, e]
+            _row(c, (ml_ijk[c, e, 0] + o0) * h - X[p, 0], (ml_ijk[c, e, 1] + o1) * h - X[p, 1],
+                 (ml_ijk[c, e, 2] + o2) * h - X[p, 2], J)
+            for q in range(6):
+                FT[p, q] += rho_l * h3 * lam * J[q]
+
+
 @njit(cache=True, parallel=True)
-def footprint_moments(u, X, R, w, h, n, walls, rho_l, A, b, Vh):
-    """Per particle: A = sum rho_L phi h^3 J J^T, b = sum rho_L phi h^3 u_c J, Vh[c] = sum phi h^3."""
+def footprint_moments(u, X, R, w, h, n, walls, rho_l, A, b, Vh, memory, ml_ijk, ml_val, ml_start, FT):
+    """Per particle: A = sum rho_L phi h^3 J J^T, b = sum rho_L phi h^3 u_c J, Vh[c] = sum phi h^3;
+    with ``memory`` also FT, the charge of the stored multipliers (_charge), in the same pass.
+    J_c = [e_c, r x e_c] has three nonzero entries (1, j1, j2) at (q0, q1, q2) (see _row): the
+    3 x 3 block of A and the 3 entries of b they touch are summed in scalars, in point order."""
     h3 = h * h * h
     for p in prange(X.shape[0]):
-        J = np.empty(6)
         for q in range(6):
             b[p, q] = 0.0
             for s in range(6):
                 A[p, q, s] = 0.0
         reach = R[p]
         for c in range(3):
-            Vh[p, c] = 0.0
             o0 = 0.0 if c == 0 else 0.5
             o1 = 0.0 if c == 1 else 0.5
             o2 = 0.0 if c == 2 else 0.5
+            q0, q1, q2 = (0, 4, 5) if c == 0 else ((1, 3, 5) if c == 1 else (2, 3, 4))
+            a00, a01, a02 = A[p, q0, q0], A[p, q0, q1], A[p, q0, q2]
+            a10, a11, a12 = A[p, q1, q0], A[p, q1, q1], A[p, q1, q2]
+            a20, a21, a22 = A[p, q2, q0], A[p, q2, q1], A[p, q2, q2]
+            b0, b1, b2 = b[p, q0], b[p, q1], b[p, q2]
+            vh = 0.0
             lo0, hi0 = index_range(X[p, 0], reach, h, o0)
             lo1, hi1 = index_range(X[p, 1], reach, h, o1)
             lo2, hi2 = index_range(X[p, 2], reach, h, o2)
@@ -70,22 +114,48 @@ def footprint_moments(u, X, R, w, h, n, walls, rho_l, A, b, Vh):
                     if walls[1] and (j < 0 or j >= n[1] or (c == 1 and j == 0)):
                         continue
                     ry = (j + o1) * h - X[p, 1]
-                    for k in range(lo2, hi2 + 1):
+                    r2 = rx * rx + ry * ry
+                    if math.sqrt(r2) >= R[p]:         # the whole row is outside: phi = 0
+                        continue
+                    klo, khi = _k_window(r2, R[p], X[p, 2], h, o2, lo2, hi2)
+                    for k in range(klo, khi + 1):
                         if walls[2] and (k < 0 or k >= n[2] or (c == 2 and k == 0)):
                             continue
                         rz = (k + o2) * h - X[p, 2]
-                        phi = smoothed_indicator(R[p] - math.sqrt(rx * rx + ry * ry + rz * rz), w)
+                        phi = smoothed_indicator(R[p] - math.sqrt(r2 + rz * rz), w)
                         if phi == 0.0:
                             continue
+                        if c == 0:
+                            j1, j2 = rz, -ry
+                        elif c == 1:
+                            j1, j2 = -rz, rx
+                        else:
+                            j1, j2 = ry, -rx
                         wt = rho_l * phi * h3
-                        Vh[p, c] += phi * h3
-                        _row(c, rx, ry, rz, J)
-                        uc = u[c, i % n[0], j % n[1], k % n[2]]
-                        for q in range(6):
-                            if J[q] != 0.0:
-                                b[p, q] += wt * uc * J[q]
-                                for s in range(6):
-                                    A[p, q, s] += wt * J[q] * J[s]
+                        vh += phi * h3
+                        uc = u[c, _wrap(i, n[0]), _wrap(j, n[1]), _wrap(k, n[2])]
+                        # A[q, s] += (wt J_q) J_s, b[q] += (wt u_c) J_q
+                        t1, t2 = wt * j1, wt * j2
+                        a00 += wt
+                        a01 += wt * j1
+                        a02 += wt * j2
+                        a10 += t1
+                        a11 += t1 * j1
+                        a12 += t1 * j2
+                        a20 += t2
+                        a21 += t2 * j1
+                        a22 += t2 * j2
+                        wu = wt * uc
+                        b0 += wu
+                        b1 += wu * j1
+                        b2 += wu * j2
+            A[p, q0, q0], A[p, q0, q1], A[p, q0, q2] = a00, a01, a02
+            A[p, q1, q0], A[p, q1, q1], A[p, q1, q2] = a10, a11, a12
+            A[p, q2, q0], A[p, q2, q1], A[p, q2, q2] = a20, a21, a22
+            b[p, q0], b[p, q1], b[p, q2] = b0, b1, b2
+            Vh[p, c] = vh
+        if memory:
+            _charge(p, X, h, rho_l, ml_ijk, ml_val, ml_start, FT)
     return A, b, Vh
 
 
@@ -102,12 +172,26 @@ def _point_ok(i, j, k, c, n, walls):
 
 
 @njit(cache=True, parallel=True)
-def apply_memory_force(u, Lam, lo, dt, n, walls):
-    """u += dt * Lam: each particle's multiplier of the previous step, held at fixed grid points.
+def apply_memory_force(u, ml_ijk, ml_val, ml_start, dt, n):
+    """u += dt * Lam: each particle's multiplier of the previous step, held at fixed grid points
+    (the nonzero entries of the multiplier boxes, listed per component in particle and box order).
     Parallel over the three components (each writes only its own array)."""
+    for c in prange(3):
+        for e in range(ml_start[c, ml_start.shape[1] - 1]):
+            i, j, k = ml_ijk[c, e, 0], ml_ijk[c, e, 1], ml_ijk[c, e, 2]
+            u[c, _wrap(i, n[0]), _wrap(j, n[1]), _wrap(k, n[2])] += dt * ml_val[c, e]
+    return u
+
+
+@njit(cache=True, parallel=True)
+def list_memory(Lam, lo, n, walls, ml_ijk, ml_val, ml_start):
+    """The list of nonzero multipliers (unwrapped point, value) that apply_memory_force and _charge
+    read, rebuilt from the boxes Lam at lo (after a restart; impose_rigid_motion keeps it otherwise)."""
     B = Lam.shape[2]
     for c in prange(3):
+        e = 0
         for p in range(Lam.shape[0]):
+            ml_start[c, p] = e
             for bi in range(B):
                 i = lo[p, c, 0] + bi
                 for bj in range(B):
@@ -116,50 +200,25 @@ def apply_memory_force(u, Lam, lo, dt, n, walls):
                         k = lo[p, c, 2] + bk
                         lam = Lam[p, c, bi, bj, bk]
                         if lam != 0.0 and _point_ok(i, j, k, c, n, walls):
-                            u[c, i % n[0], j % n[1], k % n[2]] += dt * lam
-    return u
+                            ml_ijk[c, e, 0], ml_ijk[c, e, 1], ml_ijk[c, e, 2] = i, j, k
+                            ml_val[c, e] = lam
+                            e += 1
+        ml_start[c, Lam.shape[0]] = e
 
 
 @njit(cache=True, parallel=True)
-def memory_charge(Lam, lo, X, h, n, walls, rho_l, FT):
-    """Force and torque (about X) that the stored multipliers exert on the fluid:
-    FT[p] = sum rho_L h^3 Lam_c J_c, with J_c = [e_c, r x e_c]."""
-    B = Lam.shape[2]
-    h3 = h * h * h
-    for p in prange(Lam.shape[0]):
-        J = np.empty(6)
-        for q in range(6):
-            FT[p, q] = 0.0
-        for c in range(3):
-            o0 = 0.0 if c == 0 else 0.5
-            o1 = 0.0 if c == 1 else 0.5
-            o2 = 0.0 if c == 2 else 0.5
-            for bi in range(B):
-                i = lo[p, c, 0] + bi
-                for bj in range(B):
-                    j = lo[p, c, 1] + bj
-                    for bk in range(B):
-                        k = lo[p, c, 2] + bk
-                        lam = Lam[p, c, bi, bj, bk]
-                        if lam == 0.0 or not _point_ok(i, j, k, c, n, walls):
-                            continue
-                        _row(c, (i + o0) * h - X[p, 0], (j + o1) * h - X[p, 1],
-                             (k + o2) * h - X[p, 2], J)
-                        for q in range(6):
-                            FT[p, q] += rho_l * h3 * lam * J[q]
-    return FT
-
-
-@njit(cache=True, parallel=True)
-def impose_rigid_motion(u, X, R, U, W, w, h, n, walls, Lam, lo, dt, memory):
+def impose_rigid_motion(u, X, R, U, W, w, h, n, walls, Lam, lo, dt, memory, ml_ijk, ml_val, ml_start):
     """u <- (1 - phi) u + phi (U + W x r) in every footprint (particles in turn, so overlapping
     footprints see each other's update).  With ``memory``, each particle's multiplier box is moved
-    to its new footprint, cleared outside it, and incremented by this step's correction / dt.
+    to its new footprint, cleared outside it, and incremented by this step's correction / dt; its
+    nonzero entries are listed for the next step (list_memory's format).
     Parallel over the three components (each writes only its own arrays)."""
     B = Lam.shape[2]
     for c in prange(3):
         buf = np.zeros((B, B, B))
+        e = 0
         for p in range(X.shape[0]):
+            ml_start[c, p] = e
             reach = R[p]
             o0 = 0.0 if c == 0 else 0.5
             o1 = 0.0 if c == 1 else 0.5
@@ -175,12 +234,16 @@ def impose_rigid_motion(u, X, R, U, W, w, h, n, walls, Lam, lo, dt, memory):
                 for bj in range(min(B, hi1 - lo1 + 1)):
                     j = lo1 + bj
                     ry = (j + o1) * h - X[p, 1]
-                    for bk in range(min(B, hi2 - lo2 + 1)):
+                    q2 = rx * rx + ry * ry
+                    if math.sqrt(q2) >= R[p]:         # the whole row is outside: phi = 0
+                        continue
+                    klo, khi = _k_window(q2, R[p], X[p, 2], h, o2, lo2, lo2 + min(B, hi2 - lo2 + 1) - 1)
+                    for bk in range(klo - lo2, khi - lo2 + 1):
                         k = lo2 + bk
                         if not _point_ok(i, j, k, c, n, walls):
                             continue
                         rz = (k + o2) * h - X[p, 2]
-                        phi = smoothed_indicator(R[p] - math.sqrt(rx * rx + ry * ry + rz * rz), w)
+                        phi = smoothed_indicator(R[p] - math.sqrt(q2 + rz * rz), w)
                         if phi == 0.0:
                             continue
                         if c == 0:
@@ -189,7 +252,7 @@ def impose_rigid_motion(u, X, R, U, W, w, h, n, walls, Lam, lo, dt, memory):
                             rigid = U[p, 1] + W[p, 2] * rx - W[p, 0] * rz
                         else:
                             rigid = U[p, 2] + W[p, 0] * ry - W[p, 1] * rx
-                        ii, jj, kk = i % n[0], j % n[1], k % n[2]
+                        ii, jj, kk = _wrap(i, n[0]), _wrap(j, n[1]), _wrap(k, n[2])
                         delta = phi * (rigid - u[c, ii, jj, kk])
                         u[c, ii, jj, kk] += delta
                         if memory:
@@ -197,10 +260,16 @@ def impose_rigid_motion(u, X, R, U, W, w, h, n, walls, Lam, lo, dt, memory):
                             oi, oj, ok = bi + s0, bj + s1, bk + s2
                             if 0 <= oi < B and 0 <= oj < B and 0 <= ok < B:
                                 old = Lam[p, c, oi, oj, ok]
-                            buf[bi, bj, bk] = old + delta / dt
+                            lam = old + delta / dt
+                            buf[bi, bj, bk] = lam
+                            if lam != 0.0:
+                                ml_ijk[c, e, 0], ml_ijk[c, e, 1], ml_ijk[c, e, 2] = i, j, k
+                                ml_val[c, e] = lam
+                                e += 1
             if memory:
                 Lam[p, c] = buf
                 lo[p, c, 0], lo[p, c, 1], lo[p, c, 2] = lo0, lo1, lo2
+        ml_start[c, X.shape[0]] = e
     return u
 
 
@@ -267,11 +336,22 @@ class RigidBodyConstraint:
         B = int(math.ceil(2 * reach / grid.h)) + 3
         self.Lam = np.zeros((N, 3, B, B, B))
         self.lo = np.zeros((N, 3, 3), dtype=np.int64)
+        # the nonzero entries of Lam per component: unwrapped point, value, first entry per particle
+        self._ml_ijk = np.zeros((3, N * B ** 3, 3), dtype=np.int64)
+        self._ml_val = np.zeros((3, N * B ** 3))
+        self._ml_start = np.zeros((3, N + 1), dtype=np.int64)
+
+    def set_memory(self, Lam, lo):
+        """Restore the multipliers (checkpoint) and rebuild their list."""
+        self.Lam[...] = Lam
+        self.lo[...] = lo
+        if len(self.R):
+            list_memory(self.Lam, self.lo, self.n, self.walls, self._ml_ijk, self._ml_val, self._ml_start)
 
     def apply_memory(self, u, dt):
         """Body force of the stored multipliers (step 1 of the next cycle)."""
         if self.memory and len(self.R):
-            apply_memory_force(u, self.Lam, self.lo, dt, self.n, self.walls)
+            apply_memory_force(u, self._ml_ijk, self._ml_val, self._ml_start, dt, self.n)
 
     def apply(self, u, X, U_pred, W_pred, rho_p, rho_l, free, U_set, dt):
         """Returns (U, W, impulse): new particle velocities and the impulse (N, 3) the fluid gave
@@ -281,11 +361,11 @@ class RigidBodyConstraint:
         if N == 0:
             return U_pred.copy(), W_pred.copy(), np.zeros((0, 3))
         X = np.ascontiguousarray(X)
+        # footprint sums and (memory) what the stored multipliers gave the fluid this step, FT,
+        # charged to the particles
         footprint_moments(u, X, self.Rf, self.w, self.grid.h, self.n, self.walls, rho_l,
-                          self.A, self.b, self.Vh)
-        if self.memory:
-            # what the stored multipliers gave the fluid this step, charged to the particles
-            memory_charge(self.Lam, self.lo, X, self.grid.h, self.n, self.walls, rho_l, self.FT)
+                          self.A, self.b, self.Vh, self.memory, self._ml_ijk, self._ml_val,
+                          self._ml_start, self.FT)
         m_e = (rho_p - rho_l) * self.V
         I_e = (rho_p - rho_l) * self.I_per_rho
         U = np.empty((N, 3))
@@ -300,5 +380,6 @@ class RigidBodyConstraint:
         if self.memory:
             impulse -= dt * self.FT[:, :3]
         impose_rigid_motion(u, X, self.Rf, U, W, self.w, self.grid.h, self.n, self.walls,
-                            self.Lam, self.lo, dt, self.memory)
+                            self.Lam, self.lo, dt, self.memory, self._ml_ijk, self._ml_val,
+                            self._ml_start)
         return U, W, impulse

@@ -41,8 +41,9 @@ def divergence(u, walls, h, out):
 
 
 @njit(cache=True, parallel=True)
-def subtract_gradient(u, phi, walls, h, scale):
+def subtract_gradient(u, phi, walls, h, scale, p=None, p_scale=1.0):
     """u -= scale * grad(phi) on the faces; wall faces (index 0 of a wall axis) stay zero.
+    Given ``p`` (not phi), also p = p_scale * phi in the same pass (the pressure).
     Returns max |u| of the result (the CFL limit needs it; NaN/inf give inf)."""
     nx, ny, nz = phi.shape
     c = scale / h
@@ -56,54 +57,60 @@ def subtract_gradient(u, phi, walls, h, scale):
             gy = not (walls[1] and j == 0)
             for k in range(nz):
                 km = k - 1 if k > 0 else nz - 1
-                p = phi[i, j, k]
+                f = phi[i, j, k]
+                if p is not None:
+                    p[i, j, k] = p_scale * f
                 if gx:
-                    u[0, i, j, k] -= c * (p - phi[im, j, k])
+                    u[0, i, j, k] -= c * (f - phi[im, j, k])
                 if gy:
-                    u[1, i, j, k] -= c * (p - phi[i, jm, k])
+                    u[1, i, j, k] -= c * (f - phi[i, jm, k])
                 if (not walls[2]) or k > 0:
-                    u[2, i, j, k] -= c * (p - phi[i, j, km])
+                    u[2, i, j, k] -= c * (f - phi[i, j, km])
                 v = max(abs(u[0, i, j, k]), abs(u[1, i, j, k]), abs(u[2, i, j, k]))
                 m = max(m, v)
                 bad += 0 if v < np.inf else 1
     return np.inf if bad > 0 else m
 
 
+@njit(cache=True, inline="always")
+def _ghost_src(a, c, n, wall):
+    """(lo_src, hi_src, slo, shi): the ghost layers of component c along axis a are
+    P[lo ghost] = slo * P[lo_src] and P[hi ghost] = shi * P[hi_src] (padded indices)."""
+    if not wall:
+        return n, 1, 1.0, 1.0                          # periodic images
+    if c == a:
+        # normal component: ghost high = face n (wall, 0); ghost low = face -1 = -face 1
+        return 2, 1, -1.0, 0.0
+    return 1, n, -1.0, -1.0                            # no-slip ghosts
+
+
 @njit(cache=True, parallel=True)
 def pad_velocity(u, walls, P):
-    """Fill P (3, nx+2, ny+2, nz+2) with u and its ghosts (see module docstring)."""
+    """Fill P (3, nx+2, ny+2, nz+2) with u and its ghosts (see module docstring).  Two passes:
+    per x-plane the interior rows with their z ghosts, then the y ghost rows (so the y-z edges hold
+    the product of both signs); then the x ghost planes, copied whole from their source planes.
+    Every ghost value is (product of +-1 or 0 signs) x an interior value."""
     n0, n1, n2 = u.shape[1], u.shape[2], u.shape[3]
-    for c in range(3):
-        for i in prange(n0):
-            for j in range(n1):
-                for k in range(n2):
-                    P[c, i + 1, j + 1, k + 1] = u[c, i, j, k]
-    n = (n0, n1, n2)
-    # ghost layers, one axis after the other so that edges and corners get consistent values
-    for a in range(3):
+    for i in prange(n0):
+        I = i + 1
         for c in range(3):
-            if not walls[a]:
-                lo_src, hi_src, slo, shi = n[a], 1, 1.0, 1.0      # periodic images
-            elif c == a:
-                # normal component: ghost high = face n (wall, 0); ghost low = face -1 = -face 1
-                lo_src, hi_src, slo, shi = 2, 1, -1.0, 0.0
-            else:
-                lo_src, hi_src, slo, shi = 1, n[a], -1.0, -1.0    # no-slip ghosts
-            if a == 0:
-                for j in range(n1 + 2):
-                    for k in range(n2 + 2):
-                        P[c, 0, j, k] = slo * P[c, lo_src, j, k]
-                        P[c, n0 + 1, j, k] = shi * P[c, hi_src, j, k]
-            elif a == 1:
-                for i in range(n0 + 2):
-                    for k in range(n2 + 2):
-                        P[c, i, 0, k] = slo * P[c, i, lo_src, k]
-                        P[c, i, n1 + 1, k] = shi * P[c, i, hi_src, k]
-            else:
-                for i in range(n0 + 2):
-                    for j in range(n1 + 2):
-                        P[c, i, j, 0] = slo * P[c, i, j, lo_src]
-                        P[c, i, j, n2 + 1] = shi * P[c, i, j, hi_src]
+            zlo, zhi, szlo, szhi = _ghost_src(2, c, n2, walls[2])
+            ylo, yhi, sylo, syhi = _ghost_src(1, c, n1, walls[1])
+            for j in range(n1):
+                J = j + 1
+                for k in range(n2):
+                    P[c, I, J, k + 1] = u[c, i, j, k]
+                P[c, I, J, 0] = szlo * P[c, I, J, zlo]
+                P[c, I, J, n2 + 1] = szhi * P[c, I, J, zhi]
+            for k in range(n2 + 2):
+                P[c, I, 0, k] = sylo * P[c, I, ylo, k]
+                P[c, I, n1 + 1, k] = syhi * P[c, I, yhi, k]
+    for j in prange(n1 + 2):
+        for c in range(3):
+            xlo, xhi, sxlo, sxhi = _ghost_src(0, c, n0, walls[0])
+            for k in range(n2 + 2):
+                P[c, 0, j, k] = sxlo * P[c, xlo, j, k]
+                P[c, n0 + 1, j, k] = sxhi * P[c, xhi, j, k]
     return P
 
 
@@ -140,7 +147,8 @@ def advect_and_update(P, walls, h, N, N_old, a_new, a_old, dt, force, u):
         u <- u - dt (a_new N + a_old N_old) + dt force
     (Adams-Bashforth 2 with variable step; a body force per component).  Wall faces of the
     normal component get N = 0 and stay 0 in u.  The three components are written out so that
-    the inner loop over k has no branches."""
+    the inner loop over k has no branches; the flux through the low z-face of each point is
+    the high one of the point before, carried along k (the same products, bit for bit)."""
     n0, n1, n2 = N.shape[1], N.shape[2], N.shape[3]
     q = 0.25 / h
     f0, f1, f2 = dt * force[0], dt * force[1], dt * force[2]
@@ -150,40 +158,44 @@ def advect_and_update(P, walls, h, N, N_old, a_new, a_old, dt, force, u):
         for j in range(n1):
             J = j + 1
             skip1 = walls[1] and j == 0
+            # fluxes through the low z-face of the row's first point, then carried along k
+            fz0 = (P[2, I, J, 1] + P[2, I - 1, J, 1]) * (P[0, I, J, 0] + P[0, I, J, 1])
+            fz1 = (P[2, I, J, 1] + P[2, I, J - 1, 1]) * (P[1, I, J, 0] + P[1, I, J, 1])
+            fz2 = (P[2, I, J, 0] + P[2, I, J, 1]) ** 2
             for k in range(n2):
                 K = k + 1
-                # component x at the low x-face of cell (i, j, k)
                 uc = P[0, I, J, K]
+                gz0 = (P[2, I, J, K + 1] + P[2, I - 1, J, K + 1]) * (uc + P[0, I, J, K + 1])
                 if skip0:
                     N[0, i, j, k] = 0.0
                 else:
                     acc = (uc + P[0, I + 1, J, K]) ** 2 - (P[0, I - 1, J, K] + uc) ** 2
                     acc += (P[1, I, J + 1, K] + P[1, I - 1, J + 1, K]) * (uc + P[0, I, J + 1, K]) \
                         - (P[1, I, J, K] + P[1, I - 1, J, K]) * (P[0, I, J - 1, K] + uc)
-                    acc += (P[2, I, J, K + 1] + P[2, I - 1, J, K + 1]) * (uc + P[0, I, J, K + 1]) \
-                        - (P[2, I, J, K] + P[2, I - 1, J, K]) * (P[0, I, J, K - 1] + uc)
+                    acc += gz0 - fz0
                     n_new = acc * q
                     N[0, i, j, k] = n_new
                     u[0, i, j, k] = uc + f0 - dt * (a_new * n_new + a_old * N_old[0, i, j, k])
-                # component y
+                fz0 = gz0
                 uc = P[1, I, J, K]
+                gz1 = (P[2, I, J, K + 1] + P[2, I, J - 1, K + 1]) * (uc + P[1, I, J, K + 1])
                 if skip1:
                     N[1, i, j, k] = 0.0
                 else:
                     acc = (uc + P[1, I, J + 1, K]) ** 2 - (P[1, I, J - 1, K] + uc) ** 2
                     acc += (P[0, I + 1, J, K] + P[0, I + 1, J - 1, K]) * (uc + P[1, I + 1, J, K]) \
                         - (P[0, I, J, K] + P[0, I, J - 1, K]) * (P[1, I - 1, J, K] + uc)
-                    acc += (P[2, I, J, K + 1] + P[2, I, J - 1, K + 1]) * (uc + P[1, I, J, K + 1]) \
-                        - (P[2, I, J, K] + P[2, I, J - 1, K]) * (P[1, I, J, K - 1] + uc)
+                    acc += gz1 - fz1
                     n_new = acc * q
                     N[1, i, j, k] = n_new
                     u[1, i, j, k] = uc + f1 - dt * (a_new * n_new + a_old * N_old[1, i, j, k])
-                # component z
+                fz1 = gz1
                 uc = P[2, I, J, K]
+                gz2 = (uc + P[2, I, J, K + 1]) ** 2
                 if walls[2] and k == 0:
                     N[2, i, j, k] = 0.0
                 else:
-                    acc = (uc + P[2, I, J, K + 1]) ** 2 - (P[2, I, J, K - 1] + uc) ** 2
+                    acc = gz2 - fz2
                     acc += (P[0, I + 1, J, K] + P[0, I + 1, J, K - 1]) * (uc + P[2, I + 1, J, K]) \
                         - (P[0, I, J, K] + P[0, I, J, K - 1]) * (P[2, I - 1, J, K] + uc)
                     acc += (P[1, I, J + 1, K] + P[1, I, J + 1, K - 1]) * (uc + P[2, I, J + 1, K]) \
@@ -191,6 +203,7 @@ def advect_and_update(P, walls, h, N, N_old, a_new, a_old, dt, force, u):
                     n_new = acc * q
                     N[2, i, j, k] = n_new
                     u[2, i, j, k] = uc + f2 - dt * (a_new * n_new + a_old * N_old[2, i, j, k])
+                fz2 = gz2
     return u
 
 
@@ -205,3 +218,4 @@ def max_abs(f):
         m = max(m, v)
         bad += 0 if v < np.inf else 1        # NaN fails the comparison too
     return np.inf if bad > 0 else m
+

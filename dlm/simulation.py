@@ -157,11 +157,12 @@ class Simulation:
         for c in range(3):
             self.helmholtz[c].solve(u[c], nu * dt, out=u[c])
         t2 = tm()
-        # 3. projection: L phi = div u*, u -= grad phi, p = rho phi / dt
+        # 3. projection: L phi = div u*, u -= grad phi, p = rho phi / dt (phi in place of the
+        # divergence; p written by the gradient pass)
         ops.divergence(u, self.walls, g.h, self.div)
-        self.poisson.solve(self.div, out=self.p)
-        self.fluid_umax = ops.subtract_gradient(u, self.p, self.walls, g.h, 1.0)
-        self.p *= self.rho_l / dt
+        self.poisson.solve(self.div, out=self.div)
+        self.fluid_umax = ops.subtract_gradient(u, self.div, self.walls, g.h, 1.0, self.p,
+                                                self.rho_l / dt)
         if measure_div:
             ops.divergence(u, self.walls, g.h, self.div)
             self.last_max_div = float(ops.max_abs(self.div))
@@ -250,5 +251,4 @@ class Simulation:
         self.fluid_umax = float(s["fluid_umax"]) if "fluid_umax" in s else float(ops.max_abs(self.u))
         self.forcing.restore(s["forcing"])
         self.timers.update(s["timers"])
-        self.constraint.Lam[...] = s["Lam"]
-        self.constraint.lo[...] = s["lo"]
+        self.constraint.set_memory(s["Lam"], s["lo"])

@@ -61,3 +61,71 @@ def test_explicit_update_and_wall_faces():
         assert np.allclose(out[sl], ref, rtol=0, atol=1e-14)
     assert np.all(out[0, 0] == 0) and np.all(out[2, :, :, 0] == 0)
     assert np.all(N[0, 0] == 0) and np.all(N[2, :, :, 0] == 0)
+
+
+def _pad_reference(u, walls):
+    """The ghost layers of the module docstring, one axis after the other, in numpy."""
+    P = np.zeros((3,) + tuple(n + 2 for n in u.shape[1:]))
+    P[:, 1:-1, 1:-1, 1:-1] = u
+    for a in range(3):
+        n = u.shape[1 + a]
+        for c in range(3):
+            Pc = np.moveaxis(P[c], a, 0)
+            if not walls[a]:
+                Pc[0], Pc[n + 1] = Pc[n], Pc[1]
+            elif c == a:
+                Pc[0], Pc[n + 1] = -Pc[2], 0.0
+            else:
+                Pc[0], Pc[n + 1] = -Pc[1], -Pc[n]
+    return P
+
+
+@pytest.mark.parametrize("walls", [(False, False, False), (True, False, False), (False, True, True),
+                                   (True, True, True)])
+def test_pad_velocity_matches_reference(walls):
+    grid = Grid((5, 6, 7), 0.1, walls)
+    u = np.random.default_rng(1).standard_normal((3,) + grid.n)
+    P = np.full(padded_shape(grid), np.nan)
+    pad_velocity(u, np.array(walls), P)
+    assert np.array_equal(P, _pad_reference(u, walls))
+
+
+def _advection_reference(P, walls, h):
+    """The conservative centred fluxes of advect_and_update, array-wise from the padded field."""
+    def s(c, di, dj, dk):
+        n0, n1, n2 = (m - 2 for m in P.shape[1:])
+        return P[c, 1 + di:1 + di + n0, 1 + dj:1 + dj + n1, 1 + dk:1 + dk + n2]
+    q = 0.25 / h
+    N = np.empty((3,) + tuple(m - 2 for m in P.shape[1:]))
+    for a in range(3):
+        e = [0, 0, 0]
+        e[a] = 1
+        acc = 0.0
+        for b in range(3):
+            f = [0, 0, 0]
+            f[b] = 1
+            ma = [-x for x in e]
+            # flux of u_a through the high and low b-faces of the point of component a
+            hi = (s(b, *f) + s(b, *[f[i] - e[i] for i in range(3)])) * (s(a, 0, 0, 0) + s(a, *f))
+            lo = (s(b, 0, 0, 0) + s(b, *ma)) * (s(a, *[-x for x in f]) + s(a, 0, 0, 0))
+            acc = acc + (hi - lo)
+        N[a] = acc * q
+        if walls[a]:
+            np.moveaxis(N[a], a, 0)[0] = 0.0
+    return N
+
+
+@pytest.mark.parametrize("walls", [(False, False, False), (True, False, False), (True, True, True)])
+def test_advection_matches_array_reference(walls):
+    grid = Grid((6, 5, 7), 0.1, walls)
+    rng = np.random.default_rng(2)
+    u = rng.standard_normal((3,) + grid.n)
+    for a in range(3):
+        if walls[a]:
+            np.moveaxis(u[a], a, 0)[0] = 0.0
+    P = np.zeros(padded_shape(grid))
+    pad_velocity(u, np.array(walls), P)
+    N = np.zeros_like(u)
+    advect_and_update(P, np.array(walls), grid.h, N, np.zeros_like(u), 1.0, 0.0, 0.0, np.zeros(3),
+                      u.copy())
+    assert np.allclose(N, _advection_reference(P, walls, grid.h), rtol=0, atol=1e-12)
