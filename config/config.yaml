@@ -54,10 +54,13 @@ profiles:
       set: {dlm.dt_max_s: 5.0e-4, dlm.cfl: 0.2}
     # dlm with the CFD-DEM reference's contact law (Hertz + restitution damping + Coulomb friction from the
     # case's contact: section) in place of the thesis's repulsion; runs into <results>/dlm-hertz/<case>/,
-    # compared with cfddem in <results>/compare-hertz/<case>/
+    # compared with cfddem in <results>/compare-hertz/<case>/; second_resolution_cases also run with it at
+    # second_resolution.dlm (<results>/dlm-hertz-res2/<case>/) for the band of the matched-contact runs:
+    # with the Hertz law B, C, D run at h = 0.05 cm too (no runaway overlaps), so every case gets a band
     matched_contact:
       cases: [A, A-duct, B, C, D, E, F, G]
       set: {dlm.collision.model: hertz}
+      second_resolution_cases: [A, A-duct, B, C, D, E, F, G]
   smoke:
     description: pipeline check, h = R/2 = 0.05 cm, 0.03 s; event times scaled into the short run
     results: results/smoke
@@ -81,3 +84,4 @@ profiles:
     matched_contact:
       cases: [A]
       set: {dlm.collision.model: hertz}
+      second_resolution_cases: [A]

@@ -80,6 +80,10 @@ properties:
           properties:
             cases: {type: array, items: {type: string}, description: cases run (default every case)}
             set: {$ref: "#/$defs/set", minProperties: 1}
+            second_resolution_cases:
+              type: array
+              items: {type: string}
+              description: cases also run with the matched law at second_resolution.dlm (dlm-hertz-res2)
 $defs:
   set:
     type: object

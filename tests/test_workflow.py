@@ -59,9 +59,10 @@ def test_dry_run_plans_every_step(profile, prefix, tmp_path):
     prof = CONFIG["profiles"][profile]
     n_dt2 = len(prof["second_time_step"].get("cases", CASES)) if "second_time_step" in prof else 0
     n_hz = len(prof["matched_contact"].get("cases", CASES)) if "matched_contact" in prof else 0
+    n_hz2 = len(prof["matched_contact"].get("second_resolution_cases", [])) if "matched_contact" in prof else 0
     planned = [("metrics", n * ns), ("figures", n * ns), ("summary", 1), ("claims", 1), ("walls", ns),
                ("index", 1), ("report", 1)]
-    planned += [(f"{s}_run", n + (n2 if s in res2 else 0) + (n_dt2 + n_hz if s == "dlm" else 0))
+    planned += [(f"{s}_run", n + (n2 if s in res2 else 0) + (n_dt2 + n_hz + n_hz2 if s == "dlm" else 0))
                 for s in SIMULATORS]
     if {"dlm", "cfddem"} <= set(SIMULATORS):
         planned.append(("compare", n + n_hz))
@@ -152,12 +153,13 @@ def check_smoke_outputs(repo: Path, simulator_label: str):
             assert f"compare/{case}/overlay.png" in report
         table = pd.read_csv(res / "compare" / "A" / "compare.csv", keep_default_na=False)
         assert table["agree_within_band"].iloc[0] in ("yes", "no")    # case A has a second resolution
-        assert float(table["band_dlm_time_cm_s"].iloc[0]) >= 0        # ... and a second time step
+        assert float(table[f"band_{simulator_label}_time_cm_s"].iloc[0]) >= 0   # ... and a second time step
         assert table["contact"].iloc[0] == "thesis vs liggghts"
         # matched contact (smoke: case A): dlm with the Hertz law against cfddem, and the split of the
         # difference into contact and coupling parts in the report
         hz = pd.read_csv(res / "compare-hertz" / "A" / "compare.csv", keep_default_na=False)
         assert hz["contact"].iloc[0] == "hertz vs liggghts"
+        assert hz["agree_within_band"].iloc[0] in ("yes", "no")    # dlm-hertz-res2 and cfddem-res2 of A
         assert (repo / "results" / "smoke" / "dlm-hertz" / "A" / "run.json").exists()
         assert "### Matched contact: dlm with the Hertz law vs cfddem" in report
         assert "compare-hertz/A/overlay.png" in report and "coupling: hertz - cfddem" in report

@@ -82,6 +82,8 @@ for _c in RES2.get("cases") or []:
 #   dlm-dt2    second_time_step: a second (halved) time-step limit, for a band in time
 #   dlm-hertz  matched_contact: the CFD-DEM reference's contact law instead of the thesis's repulsion,
 #              compared with cfddem in compare-hertz/<case>
+#   dlm-hertz-res2  the same at dlm's second resolution (matched_contact.second_resolution_cases), for
+#              the band of the matched-contact runs
 DT2 = PROF.get("second_time_step") or {}
 HERTZ = PROF.get("matched_contact") or {}
 
@@ -96,7 +98,14 @@ def _variant_cases(key, spec):
 
 DT2_CASES = _variant_cases("second_time_step", DT2) if "dlm" in SIMULATORS else []
 HERTZ_CASES = _variant_cases("matched_contact", HERTZ) if "dlm" in SIMULATORS else []
+HERTZ2_CASES = [c for c in HERTZ.get("second_resolution_cases") or [] if c in HERTZ_CASES]
+for _c in HERTZ.get("second_resolution_cases") or []:
+    if _c not in HERTZ_CASES or "dlm" not in RES2:
+        raise ValueError(f"config: key 'profiles.{PROFILE}.matched_contact.second_resolution_cases' = {_c!r}: "
+                         "needs the case in matched_contact.cases and a second_resolution.dlm level")
 DLM_VARIANTS = {"dlm-dt2": DT2, "dlm-hertz": HERTZ}
+if HERTZ2_CASES:
+    DLM_VARIANTS["dlm-hertz-res2"] = {"set": dict(HERTZ["set"], **RES2["dlm"]["set"])}
 
 
 def level_args(sim, rundir, case):
@@ -118,7 +127,8 @@ def _run_dirs(cmp, case):
     its second resolution or None) of the comparison directory cmp (compare | compare-hertz)."""
     ref, ref2 = f"{RES}/cfddem/{case}", res2_dir("cfddem", case)
     if cmp == "compare-hertz":
-        return f"{RES}/dlm-hertz/{case}", None, None, ref, ref2
+        test2 = f"{RES}/dlm-hertz-res2/{case}" if case in HERTZ2_CASES else None
+        return f"{RES}/dlm-hertz/{case}", test2, None, ref, ref2
     dt2 = f"{RES}/dlm-dt2/{case}" if case in DT2_CASES else None
     return f"{RES}/dlm/{case}", res2_dir("dlm", case), dt2, ref, ref2
 

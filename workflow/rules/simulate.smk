@@ -1,7 +1,8 @@
 # simulate: one dlm run per case.  dlm writes its files atomically and exits non-zero on failure;
 # Snakemake then deletes whatever outputs exist, so a failed run never counts as done.
 # One rule for every level: {dlmdir} is dlm (the profile's grid), dlm-res2 (its second_resolution),
-# dlm-dt2 (its second_time_step) or dlm-hertz (its matched_contact).
+# dlm-dt2 (its second_time_step), dlm-hertz (its matched_contact) or dlm-hertz-res2 (matched contact at
+# the second resolution).
 
 
 rule dlm_run:
@@ -17,7 +18,7 @@ rule dlm_run:
         resume=lambda wildcards, output: resume_arg(Path(output.info).parent),
         dlm=DLM,
     wildcard_constraints:
-        dlmdir="dlm|dlm-res2|dlm-dt2|dlm-hertz",
+        dlmdir="dlm|dlm-res2|dlm-dt2|dlm-hertz|dlm-hertz-res2",
     threads: THREADS
     conda:
         "../envs/slugflow.yaml"
