@@ -44,7 +44,8 @@ profiles:
       # second level of the same physics exists for them
       cases: [A, A-duct, E, F, G]
       dlm: {order: 2, set: {dlm.h_cm: 0.05, dlm.collision.range_h: 0.75}}
-      cfddem: {order: 1, set: {cfddem.cell_size_cm: 0.3}}
+      # cfddem at every case (B, C, D too: their band serves the matched-contact comparison)
+      cfddem: {order: 1, set: {cfddem.cell_size_cm: 0.3}, cases: [A, A-duct, B, C, D, E, F, G]}
     # a second time-step limit of dlm (dt_max and CFL halved) at the profile's grid, for a band in time
     # added to the band in space (runs into <results>/dlm-dt2/<case>/); order: assumed order in dt, 1
     # (Marchuk-Yanenko operator splitting, thesis §4.6)

@@ -98,6 +98,10 @@ $defs:
         type: number
         exclusiveMinimum: 0
         description: assumed order of the discretisation error in the grid spacing
+      cases:
+        type: array
+        items: {type: string}
+        description: this level's cases (default second_resolution.cases)
       set:
         $ref: "#/$defs/set"
         minProperties: 1

@@ -55,14 +55,14 @@ def test_dry_run_plans_every_step(profile, prefix, tmp_path):
     out = r.stdout + r.stderr
     n, ns = len(CASES), len(SIMULATORS)
     res2 = CONFIG["profiles"][profile].get("second_resolution", {})
-    n2 = len(res2.get("cases", CASES))
     prof = CONFIG["profiles"][profile]
     n_dt2 = len(prof["second_time_step"].get("cases", CASES)) if "second_time_step" in prof else 0
     n_hz = len(prof["matched_contact"].get("cases", CASES)) if "matched_contact" in prof else 0
     n_hz2 = len(prof["matched_contact"].get("second_resolution_cases", [])) if "matched_contact" in prof else 0
     planned = [("metrics", n * ns), ("figures", n * ns), ("summary", 1), ("claims", 1), ("walls", ns),
                ("index", 1), ("report", 1)]
-    planned += [(f"{s}_run", n + (n2 if s in res2 else 0) + (n_dt2 + n_hz + n_hz2 if s == "dlm" else 0))
+    level_n = {s: len(res2[s].get("cases", res2.get("cases", CASES))) for s in SIMULATORS if s in res2}
+    planned += [(f"{s}_run", n + level_n.get(s, 0) + (n_dt2 + n_hz + n_hz2 if s == "dlm" else 0))
                 for s in SIMULATORS]
     if {"dlm", "cfddem"} <= set(SIMULATORS):
         planned.append(("compare", n + n_hz))

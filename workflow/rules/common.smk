@@ -73,6 +73,8 @@ def walls_tables():
 RES2 = PROF.get("second_resolution") or {}
 RES2_SIMS = [s for s in SIMULATORS if s in RES2]
 RES2_CASES = [c for c in (RES2.get("cases") or CASES) if c in CASES]
+# a level may list its own cases (e.g. cfddem at every case, dlm only where its repulsion allows)
+RES2_LEVEL_CASES = {s: [c for c in (RES2[s].get("cases") or RES2_CASES) if c in CASES] for s in RES2_SIMS}
 for _c in RES2.get("cases") or []:
     if _c not in CASES:
         raise ValueError(f"config: key 'profiles.{PROFILE}.second_resolution.cases' = {_c!r}: not in 'cases'")
@@ -119,7 +121,7 @@ def level_args(sim, rundir, case):
 
 def res2_dir(sim, case):
     """The second-resolution run directory of (sim, case), or None when it is not run."""
-    return f"{RES}/{sim}-res2/{case}" if sim in RES2_SIMS and case in RES2_CASES else None
+    return f"{RES}/{sim}-res2/{case}" if sim in RES2_SIMS and case in RES2_LEVEL_CASES[sim] else None
 
 
 def _run_dirs(cmp, case):
