@@ -73,33 +73,42 @@ class LaplaceTransform:
         sl[self.face_axis] = slice(1, None)
         return f[tuple(sl)]
 
-    def forward(self, f):
+    def forward(self, f, overwrite=False):
+        """Transform of f; with ``overwrite`` f may be destroyed (the first real transform then
+        works in place).  Every later transform works in place on this method's own arrays, so
+        fewer large temporaries are allocated (each costs page faults)."""
         g = self._interior(f)
+        own = overwrite
         for a in self.real_axes:
             kind = self.kinds[a]
             if kind == NEUMANN_CENTRE:
-                g = sfft.dct(g, type=2, axis=a, norm="ortho", workers=self.workers)
+                g = sfft.dct(g, type=2, axis=a, norm="ortho", workers=self.workers, overwrite_x=own)
             elif kind == DIRICHLET_CENTRE:
-                g = sfft.dst(g, type=2, axis=a, norm="ortho", workers=self.workers)
+                g = sfft.dst(g, type=2, axis=a, norm="ortho", workers=self.workers, overwrite_x=own)
             else:
-                g = sfft.dst(g, type=1, axis=a, norm="ortho", workers=self.workers)
+                g = sfft.dst(g, type=1, axis=a, norm="ortho", workers=self.workers, overwrite_x=own)
+            own = True
         if self.fft_axes:
-            g = sfft.rfftn(g, axes=self.fft_axes, workers=self.workers)
+            g = sfft.rfftn(g, axes=self.fft_axes, workers=self.workers, overwrite_x=own)
         return g
 
     def inverse(self, g, out):
+        """Inverse transform of the modes g (destroyed) into out; out=None (no face axis only):
+        returned in an array of this method's own, without the copy."""
         if self.fft_axes:
             n = [self.grid.n[a] for a in self.fft_axes]
-            g = sfft.irfftn(g, s=n, axes=self.fft_axes, workers=self.workers)
+            g = sfft.irfftn(g, s=n, axes=self.fft_axes, workers=self.workers, overwrite_x=True)
         for a in self.real_axes:
             kind = self.kinds[a]
             if kind == NEUMANN_CENTRE:
-                g = sfft.idct(g, type=2, axis=a, norm="ortho", workers=self.workers)
+                g = sfft.idct(g, type=2, axis=a, norm="ortho", workers=self.workers, overwrite_x=True)
             elif kind == DIRICHLET_CENTRE:
-                g = sfft.idst(g, type=2, axis=a, norm="ortho", workers=self.workers)
+                g = sfft.idst(g, type=2, axis=a, norm="ortho", workers=self.workers, overwrite_x=True)
             else:
-                g = sfft.idst(g, type=1, axis=a, norm="ortho", workers=self.workers)
+                g = sfft.idst(g, type=1, axis=a, norm="ortho", workers=self.workers, overwrite_x=True)
         if self.face_axis is None:
+            if out is None:
+                return g
             out[...] = g
         else:
             sl = [slice(None)] * 3
@@ -107,6 +116,14 @@ class LaplaceTransform:
             out[tuple(sl)] = 0.0                    # wall face
             self._interior(out)[...] = g
         return out
+
+
+def _same_array(f, out):
+    """out is None or the very array f (possibly another view object of it): f may be destroyed."""
+    if out is None:
+        return True
+    return (out.__array_interface__["data"][0] == f.__array_interface__["data"][0]
+            and out.shape == f.shape and out.strides == f.strides)
 
 
 @njit(cache=True, parallel=True)
@@ -127,7 +144,7 @@ class HelmholtzSolver:
         self.tr.lam = np.ascontiguousarray(np.broadcast_to(self.tr.lam, self.tr.lam.shape))
 
     def solve(self, f, c, out=None):
-        g = self.tr.forward(f)
+        g = self.tr.forward(f, overwrite=_same_array(f, out))
         if not g.flags.c_contiguous:
             g = np.ascontiguousarray(g)
         _divide_modes(g, self.tr.lam, float(c))
@@ -147,6 +164,13 @@ class PoissonSolver:
         self._inv.flat[0] = 0.0
 
     def solve(self, f, out=None):
-        g = self.tr.forward(f)
+        g = self.tr.forward(f, overwrite=out is not None and _same_array(f, out))
         g *= self._inv
         return self.tr.inverse(g, np.empty_like(f) if out is None else out)
+
+    def solve_destroying(self, f):
+        """phi in an array of the solver's own choosing, f destroyed: solve(f, out=f) less the
+        final copy, for a caller that only reads phi once (the projection's gradient pass)."""
+        g = self.tr.forward(f, overwrite=True)
+        g *= self._inv
+        return self.tr.inverse(g, None)

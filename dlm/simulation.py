@@ -157,11 +157,11 @@ class Simulation:
         for c in range(3):
             self.helmholtz[c].solve(u[c], nu * dt, out=u[c])
         t2 = tm()
-        # 3. projection: L phi = div u*, u -= grad phi, p = rho phi / dt (phi in place of the
-        # divergence; p written by the gradient pass)
+        # 3. projection: L phi = div u*, u -= grad phi, p = rho phi / dt (phi left in the solver's
+        # own array; p written by the gradient pass)
         ops.divergence(u, self.walls, g.h, self.div)
-        self.poisson.solve(self.div, out=self.div)
-        self.fluid_umax = ops.subtract_gradient(u, self.div, self.walls, g.h, 1.0, self.p,
+        phi = self.poisson.solve_destroying(self.div)
+        self.fluid_umax = ops.subtract_gradient(u, phi, self.walls, g.h, 1.0, self.p,
                                                 self.rho_l / dt)
         if measure_div:
             ops.divergence(u, self.walls, g.h, self.div)

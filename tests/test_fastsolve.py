@@ -132,3 +132,40 @@ def test_projection_leaves_roundoff_divergence(walls):
     subtract_gradient(u, phi, w, H, 1.0)
     div2 = divergence(u, w, H, np.zeros(N))
     assert np.max(np.abs(div2)) * H / np.max(np.abs(u)) < 1e-12
+
+
+@pytest.mark.parametrize("walls", COMBOS)
+def test_in_place_solves_match_and_out_keeps_the_input(walls):
+    """Solving in place (f may be destroyed, transforms overwrite their input) gives the same numbers
+    bit for bit as solving into another array, which leaves f untouched."""
+    grid = Grid(N, H, walls)
+    rng = np.random.default_rng(3)
+    for comp in range(3):
+        s = HelmholtzSolver(grid, comp)
+        f = rng.standard_normal(N)
+        if walls[comp]:
+            np.moveaxis(f, comp, 0)[0] = 0.0
+        f0 = f.copy()
+        out = np.empty_like(f)
+        s.solve(f, 0.3, out=out)
+        assert np.array_equal(f, f0)
+        g = f.copy()
+        s.solve(g, 0.3, out=g)
+        assert np.array_equal(g, out)
+    p = PoissonSolver(grid)
+    f = rng.standard_normal(N)
+    f -= f.mean()
+    f0 = f.copy()
+    phi = p.solve(f)
+    assert np.array_equal(f, f0)
+    p.solve(f, out=f)
+    assert np.array_equal(f, phi)
+
+
+@pytest.mark.parametrize("walls", COMBOS)
+def test_poisson_solve_destroying_matches(walls):
+    grid = Grid(N, H, walls)
+    f = np.random.default_rng(4).standard_normal(N)
+    f -= f.mean()
+    p = PoissonSolver(grid)
+    assert np.array_equal(p.solve_destroying(f.copy()), p.solve(f))
