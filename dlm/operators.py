@@ -207,6 +207,102 @@ def advect_and_update(P, walls, h, N, N_old, a_new, a_old, dt, force, u):
     return u
 
 
+@njit(cache=True, inline="always")
+def _pad_plane(u, walls, i, S):
+    """S (3, ny+2, nz+2) = plane i + 1 of pad_velocity's P, i = -1..nx (the x ghosts: sign x plane)."""
+    n0, n1, n2 = u.shape[1], u.shape[2], u.shape[3]
+    for c in range(3):
+        src, sx = i, 1.0
+        if i < 0 or i >= n0:
+            xlo, xhi, sxlo, sxhi = _ghost_src(0, c, n0, walls[0])
+            src, sx = (xlo - 1, sxlo) if i < 0 else (xhi - 1, sxhi)
+        zlo, zhi, szlo, szhi = _ghost_src(2, c, n2, walls[2])
+        ylo, yhi, sylo, syhi = _ghost_src(1, c, n1, walls[1])
+        for j in range(n1):
+            J = j + 1
+            for k in range(n2):
+                S[c, J, k + 1] = sx * u[c, src, j, k]
+            S[c, J, 0] = szlo * S[c, J, zlo]
+            S[c, J, n2 + 1] = szhi * S[c, J, zhi]
+        for k in range(n2 + 2):
+            S[c, 0, k] = sylo * S[c, ylo, k]
+            S[c, n1 + 1, k] = syhi * S[c, yhi, k]
+
+
+@njit(cache=True, parallel=True)
+def advect_update_planes(u, walls, h, N, N_old, a_new, a_old, dt, force, out, chunks):
+    """advect_and_update without the padded copy P of the whole field (one full-array pass less,
+    same numbers bit for bit): each of ``chunks`` slabs of x-planes pads the three planes i-1, i,
+    i+1 it needs into a small ring (pad_velocity's values, cache-resident, with its padded strides)
+    and writes u's update to ``out`` (u itself is read by the neighbouring slabs)."""
+    n0, n1, n2 = N.shape[1], N.shape[2], N.shape[3]
+    q = 0.25 / h
+    f0, f1, f2 = dt * force[0], dt * force[1], dt * force[2]
+    nch = max(1, min(n0, chunks))
+    for t in prange(nch):
+        i0, i1 = t * n0 // nch, (t + 1) * n0 // nch
+        S = np.empty((3, 3, n1 + 2, n2 + 2))          # ring of padded planes, slot i % 3
+        _pad_plane(u, walls, i0 - 1, S[(i0 - 1) % 3])
+        _pad_plane(u, walls, i0, S[i0 % 3])
+        for i in range(i0, i1):
+            _pad_plane(u, walls, i + 1, S[(i + 1) % 3])
+            Pm, P0, Pp = S[(i - 1) % 3], S[i % 3], S[(i + 1) % 3]
+            skip0 = walls[0] and i == 0
+            for j in range(n1):
+                J = j + 1
+                skip1 = walls[1] and j == 0
+                # fluxes through the low z-face of the row's first point, then carried along k
+                fz0 = (P0[2, J, 1] + Pm[2, J, 1]) * (P0[0, J, 0] + P0[0, J, 1])
+                fz1 = (P0[2, J, 1] + P0[2, J - 1, 1]) * (P0[1, J, 0] + P0[1, J, 1])
+                fz2 = (P0[2, J, 0] + P0[2, J, 1]) ** 2
+                for k in range(n2):
+                    K = k + 1
+                    uc = P0[0, J, K]
+                    gz0 = (P0[2, J, K + 1] + Pm[2, J, K + 1]) * (uc + P0[0, J, K + 1])
+                    if skip0:
+                        N[0, i, j, k] = 0.0
+                        out[0, i, j, k] = uc
+                    else:
+                        acc = (uc + Pp[0, J, K]) ** 2 - (Pm[0, J, K] + uc) ** 2
+                        acc += (P0[1, J + 1, K] + Pm[1, J + 1, K]) * (uc + P0[0, J + 1, K]) \
+                            - (P0[1, J, K] + Pm[1, J, K]) * (P0[0, J - 1, K] + uc)
+                        acc += gz0 - fz0
+                        n_new = acc * q
+                        N[0, i, j, k] = n_new
+                        out[0, i, j, k] = uc + f0 - dt * (a_new * n_new + a_old * N_old[0, i, j, k])
+                    fz0 = gz0
+                    uc = P0[1, J, K]
+                    gz1 = (P0[2, J, K + 1] + P0[2, J - 1, K + 1]) * (uc + P0[1, J, K + 1])
+                    if skip1:
+                        N[1, i, j, k] = 0.0
+                        out[1, i, j, k] = uc
+                    else:
+                        acc = (uc + P0[1, J + 1, K]) ** 2 - (P0[1, J - 1, K] + uc) ** 2
+                        acc += (Pp[0, J, K] + Pp[0, J - 1, K]) * (uc + Pp[1, J, K]) \
+                            - (P0[0, J, K] + P0[0, J - 1, K]) * (Pm[1, J, K] + uc)
+                        acc += gz1 - fz1
+                        n_new = acc * q
+                        N[1, i, j, k] = n_new
+                        out[1, i, j, k] = uc + f1 - dt * (a_new * n_new + a_old * N_old[1, i, j, k])
+                    fz1 = gz1
+                    uc = P0[2, J, K]
+                    gz2 = (uc + P0[2, J, K + 1]) ** 2
+                    if walls[2] and k == 0:
+                        N[2, i, j, k] = 0.0
+                        out[2, i, j, k] = uc
+                    else:
+                        acc = gz2 - fz2
+                        acc += (Pp[0, J, K] + Pp[0, J, K - 1]) * (uc + Pp[2, J, K]) \
+                            - (P0[0, J, K] + P0[0, J, K - 1]) * (Pm[2, J, K] + uc)
+                        acc += (P0[1, J + 1, K] + P0[1, J + 1, K - 1]) * (uc + P0[2, J + 1, K]) \
+                            - (P0[1, J, K] + P0[1, J, K - 1]) * (P0[2, J - 1, K] + uc)
+                        n_new = acc * q
+                        N[2, i, j, k] = n_new
+                        out[2, i, j, k] = uc + f2 - dt * (a_new * n_new + a_old * N_old[2, i, j, k])
+                    fz2 = gz2
+    return out
+
+
 @njit(cache=True, parallel=True)
 def max_abs(f):
     """max |f|; returns inf if any entry is NaN or infinite (so a blown-up field is noticed)."""

@@ -66,8 +66,9 @@ class Simulation:
         try:
             import numba
             numba.set_num_threads(min(nthreads, numba.config.NUMBA_NUM_THREADS))
+            self._adv_chunks = 2 * numba.get_num_threads()      # slabs of the advection kernel
         except (ImportError, ValueError):
-            pass
+            self._adv_chunks = 2
         self.workers = nthreads
         self.walls = np.array(g.walls)
         self.rho_l = case["fluid"]["density_g_cm3"]
@@ -81,7 +82,7 @@ class Simulation:
         self.N_old = g.zeros_velocity()
         self.have_old = False
         self.dt_old = 0.0
-        self.P = np.zeros(ops.padded_shape(g))
+        self._u_next = g.zeros_velocity()          # the advection writes here; swapped with u
         self.div = g.zeros()
         # particles
         X = particle_positions(case)
@@ -145,9 +146,10 @@ class Simulation:
         else:
             a_new, a_old = 1.0, 0.0
         body = -f.grad_p / self.rho_l
-        ops.pad_velocity(u, self.walls, self.P)
-        ops.advect_and_update(self.P, self.walls, g.h, self.N_adv, self.N_old, a_new, a_old, dt,
-                              body, u)
+        ops.advect_update_planes(u, self.walls, g.h, self.N_adv, self.N_old, a_new, a_old, dt,
+                                 body, self._u_next, self._adv_chunks)
+        self.u, self._u_next = self._u_next, self.u
+        u = self.u
         self.constraint.apply_memory(u, dt)
         self.N_adv, self.N_old = self.N_old, self.N_adv
         self.have_old, self.dt_old = True, dt

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from dlm.grid import Grid
-from dlm.operators import advect_and_update, pad_velocity, padded_shape
+from dlm.operators import advect_and_update, advect_update_planes, pad_velocity, padded_shape
 
 
 def taylor_green(grid, plane):
@@ -129,3 +129,24 @@ def test_advection_matches_array_reference(walls):
     advect_and_update(P, np.array(walls), grid.h, N, np.zeros_like(u), 1.0, 0.0, 0.0, np.zeros(3),
                       u.copy())
     assert np.allclose(N, _advection_reference(P, walls, grid.h), rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("walls", [(False, False, False), (True, False, False), (False, True, True),
+                                   (True, True, True)])
+@pytest.mark.parametrize("chunks", [1, 3, 20])
+def test_plane_ring_advection_is_bitwise_the_padded_one(walls, chunks):
+    grid = Grid((9, 5, 6), 0.1, walls)
+    rng = np.random.default_rng(5)
+    u = rng.standard_normal((3,) + grid.n)
+    for a in range(3):
+        if walls[a]:
+            np.moveaxis(u[a], a, 0)[0] = 0.0
+    N_old = rng.standard_normal(u.shape)
+    f, w = np.array([1.0, -2.0, 3.0]), np.array(walls)
+    P = np.zeros(padded_shape(grid))
+    pad_velocity(u, w, P)
+    N1, u1 = np.zeros_like(u), u.copy()
+    advect_and_update(P, w, grid.h, N1, N_old, 1.5, -0.5, 0.01, f, u1)
+    N2, u2 = np.zeros_like(u), np.full_like(u, np.nan)
+    advect_update_planes(u, w, grid.h, N2, N_old, 1.5, -0.5, 0.01, f, u2, chunks)
+    assert np.array_equal(N1, N2) and np.array_equal(u1, u2)
