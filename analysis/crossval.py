@@ -209,8 +209,10 @@ def fig_bands(compare_jsons, path, hertz_jsons=()):
                     label=f"{cs[0][role]} (bar: Richardson band)" if cs else role)
     xs = [k for k, c in enumerate(cs) if c["case"] in hz]
     if xs:
-        ax.plot(np.array(xs) - 0.05, [hz[cs[k]["case"]]["slug"]["phases"][0]["steady_speed_test_cm_s"] for k in xs],
-                "^", label="dlm, matched Hertz contact")
+        hc = [hz[cs[k]["case"]] for k in xs]
+        ax.errorbar(np.array(xs) - 0.0, [c["slug"]["phases"][0]["steady_speed_test_cm_s"] for c in hc],
+                    yerr=[c["bands"].get(c["test"], {}).get("band", 0.0) for c in hc], fmt="^", capsize=4,
+                    label="dlm, matched Hertz contact (bar: band in space)")
     ax.set_xticks(x, [c["case"] for c in cs])
     ax.set_ylabel("steady slug speed along the flow (cm/s)")
     ax.grid(alpha=0.3)
