@@ -1,9 +1,12 @@
-"""Numba kernel of the thesis's short-range repulsion (thesis §4.2, eqs 12-13).
+"""Numba kernels of the thesis's short-range repulsion (thesis §4.2, eqs 12-13).
 
-One kernel only (compile time counts): it builds a linked cell list, sums the particle-particle
-forces of eq. 12 once per pair (Newton's third law, so the total is exactly antisymmetric), adds the
-particle-wall forces of eq. 13 and returns the smallest surface gap among the pairs it visited.
-Orchestration (cell counts, the all-pairs fallback, self images) lives in ``dlm/collisions.py``.
+``repulsion_kernel`` builds a linked cell list, sums the particle-particle forces of eq. 12 once per
+pair (Newton's third law, so the total is exactly antisymmetric), adds the particle-wall forces of
+eq. 13 and returns the smallest surface gap among the pairs it visited.  ``predict_kernel`` runs
+the eq.-29 sub-steps of ``collisions.predict`` with the same forces, the pairs from a Verlet list
+(``contact_kernels._build_pairs``) rebuilt only when a particle has moved more than skin/2.
+Orchestration (cell counts, the all-pairs fallback, self images, the skin) lives in
+``dlm/collisions.py``.
 
 Conventions: positions are unwrapped; along a periodic axis a the period is box[a] and the
 separation of a pair is taken over its images; along a wall axis the walls are the planes 0 and
@@ -105,8 +108,14 @@ def repulsion_kernel(X, R, box, periodic, ncell, rng, inv_eps_p, inv_eps_w, F):
                                              F, best_gap)
                         j = nxt[j]
 
-    # --- walls (eq. 13): image particle mirrored across the wall plane, d = 2 x distance to wall
-    for i in range(n):
+    _walls(X, R, box, periodic, rng, inv_eps_w, F)
+    return best_gap
+
+
+@njit(cache=True)
+def _walls(X, R, box, periodic, rng, inv_eps_w, F):
+    """Add eq. 13: image particle mirrored across the wall plane, d = 2 x distance to the wall."""
+    for i in range(X.shape[0]):
         reach = 2.0 * R[i] + rng
         for a in range(3):
             if periodic[a]:
@@ -117,7 +126,6 @@ def repulsion_kernel(X, R, box, periodic, ncell, rng, inv_eps_p, inv_eps_w, F):
             hi = 2.0 * (X[i, a] - box[a])         # X_i - X_image for the wall at box[a]
             if abs(hi) < reach:
                 F[i, a] += inv_eps_w * hi * (reach - abs(hi)) ** 2
-    return best_gap
 
 
 @njit(cache=True)
@@ -155,37 +163,117 @@ def _separation(d, length, periodic):
     return d
 
 
+# ----------------------------------------------------------------------------------------------
+# eq. 29 sub-steps in one compiled loop, with a Verlet pair list (as contact_kernels's Hertz one)
+# ----------------------------------------------------------------------------------------------
 @njit(cache=True)
-def predict_kernel(X, U, R, gf, inv_m, move, tau, K, box, periodic, ncell, rng, inv_eps_p,
-                   inv_eps_w, X_out, U_out):
-    """Thesis eq. 29 sub-steps for the repulsion of eqs 12-13, in one compiled loop (the same
-    arithmetic as ``collisions.predict``): gf, inv_m, move are zero for non-free particles."""
+def _list_forces(X, R, box, periodic, mmax, pairs, rng, inv_eps_p, inv_eps_w, F):
+    """Fill F with eqs 12 + 13, the pairs taken from a pair list (each once: Newton's third law
+    exact); same images and arithmetic as repulsion_kernel (no gap)."""
+    F[:, :] = 0.0
+    for p in range(pairs.shape[0]):
+        i = pairs[p, 0]
+        j = pairs[p, 1]
+        b0 = _separation(X[i, 0] - X[j, 0], box[0], periodic[0])
+        b1 = _separation(X[i, 1] - X[j, 1], box[1], periodic[1])
+        b2 = _separation(X[i, 2] - X[j, 2], box[2], periodic[2])
+        reach = R[i] + R[j] + rng
+        reach2 = reach * reach
+        for m0 in range(-mmax[0], mmax[0] + 1):
+            dx = b0 + m0 * box[0]
+            for m1 in range(-mmax[1], mmax[1] + 1):
+                dy = b1 + m1 * box[1]
+                for m2 in range(-mmax[2], mmax[2] + 1):
+                    dz = b2 + m2 * box[2]
+                    d2 = dx * dx + dy * dy + dz * dz
+                    if d2 < reach2:
+                        dist = math.sqrt(d2)
+                        if dist < reach:
+                            s = inv_eps_p * (reach - dist) ** 2      # eq. 12, not normalised
+                            F[i, 0] += s * dx
+                            F[i, 1] += s * dy
+                            F[i, 2] += s * dz
+                            F[j, 0] -= s * dx
+                            F[j, 1] -= s * dy
+                            F[j, 2] -= s * dz
+    _walls(X, R, box, periodic, rng, inv_eps_w, F)
+
+
+@njit(cache=True)
+def predict_kernel(X, U, R, g, m, free, dt, K, box, periodic, ncell, ncell_list, rng,
+                   inv_eps_p, inv_eps_w, X_out, U_out):
+    """Thesis eq. 29 sub-steps (tau = dt/K) for the repulsion of eqs 12-13 (the scheme and
+    arithmetic of ``collisions.predict``); non-free particles get g, 1/m and the X step set to 0.
+    Returns -1 (nothing done) if a free particle has m <= 0.
+
+    Pairs come from a Verlet list (contact_kernels._build_pairs with margin rng + skin: some image
+    closer than R_i + R_j + rng + skin), rebuilt before a force evaluation whenever a particle has
+    moved more than skin/2 since the last build, so no pair within the range is ever missed.
+    ncell is the force layout (cutoff 2 max R + rng: the images, as repulsion_kernel), ncell_list
+    the list layout (cutoff 2 max R + rng + 0.5 max R, the largest skin).  Skin: about twice the
+    distance the fastest particle covers in dt, within [0.1, 0.5] max R (any skin is safe; this one
+    keeps the builds to about one per call).  Returns the number of list builds."""
     n = X.shape[0]
+    rmax = 0.0
+    umax = 0.0
+    for i in range(n):
+        if free[i] and not m[i] > 0.0:
+            return -1
+        rmax = max(rmax, R[i])
+        for a in range(3):
+            umax = max(umax, abs(U[i, a]))
+    vmax = umax * math.sqrt(3.0) + math.sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]) * dt
+    skin = min(0.5 * rmax, max(0.1 * rmax, 2.0 * vmax * dt))
+    tau = dt / K
+    mmax = np.zeros(3, np.int64)          # images, as build_cell_list at cutoff 2 max R + rng
+    for a in range(3):
+        if periodic[a] and ncell[a] < 3:
+            mmax[a] = int((2.0 * rmax + rng) / box[a]) + 1
+    gf = np.zeros((n, 3))
+    inv_m = np.zeros(n)
+    move = np.zeros(n)
+    for i in range(n):
+        if free[i]:
+            inv_m[i] = 1.0 / m[i]
+            move[i] = 0.5 * tau
+            for a in range(3):
+                gf[i, a] = g[a]
     F = np.empty((n, 3))
+    A = np.empty((n, 3))
     Xs = np.empty((n, 3))
-    Us = np.empty((n, 3))
     for i in range(n):
         for a in range(3):
             X_out[i, a] = X[i, a]
             U_out[i, a] = U[i, a]
-    repulsion_kernel(X_out, R, box, periodic, ncell, rng, inv_eps_p, inv_eps_w, F)
-    A = F.copy()
-    for i in range(n):
-        for a in range(3):
-            A[i, a] *= inv_m[i]
+    Xref = X_out.copy()
+    pairs = _ck._build_pairs(Xref, R, box, periodic, ncell_list, rng + skin)
+    builds = 1
+    half2 = 0.25 * skin * skin
+    _list_forces(X_out, R, box, periodic, mmax, pairs, rng, inv_eps_p, inv_eps_w, F)
     for k in range(K):
         for i in range(n):
             for a in range(3):
-                Us[i, a] = U_out[i, a] + (gf[i, a] + A[i, a]) * tau
-                Xs[i, a] = X_out[i, a] + (U_out[i, a] + Us[i, a]) * move[i]
-        repulsion_kernel(Xs, R, box, periodic, ncell, rng, inv_eps_p, inv_eps_w, F)
+                A[i, a] = F[i, a] * inv_m[i]
+                us = U_out[i, a] + (gf[i, a] + A[i, a]) * tau
+                Xs[i, a] = X_out[i, a] + (U_out[i, a] + us) * move[i]
+        if _ck._moved(Xs, Xref, half2):
+            Xref[:, :] = Xs
+            pairs = _ck._build_pairs(Xref, R, box, periodic, ncell_list, rng + skin)
+            builds += 1
+        _list_forces(Xs, R, box, periodic, mmax, pairs, rng, inv_eps_p, inv_eps_w, F)
         for i in range(n):
             for a in range(3):
                 u_new = U_out[i, a] + (gf[i, a] + 0.5 * (A[i, a] + F[i, a] * inv_m[i])) * tau
                 X_out[i, a] = X_out[i, a] + (U_out[i, a] + u_new) * move[i]
                 U_out[i, a] = u_new
         if k < K - 1:
-            repulsion_kernel(X_out, R, box, periodic, ncell, rng, inv_eps_p, inv_eps_w, F)
-            for i in range(n):
-                for a in range(3):
-                    A[i, a] = F[i, a] * inv_m[i]
+            if _ck._moved(X_out, Xref, half2):
+                Xref[:, :] = X_out
+                pairs = _ck._build_pairs(Xref, R, box, periodic, ncell_list, rng + skin)
+                builds += 1
+            _list_forces(X_out, R, box, periodic, mmax, pairs, rng, inv_eps_p, inv_eps_w, F)
+    return builds
+
+
+# last: contact_kernels imports this module's helpers (a circular import either way round)
+import dlm.contact_kernels as _ck  # noqa: E402

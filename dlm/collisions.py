@@ -128,6 +128,7 @@ class ThesisRepulsion(CollisionModel):
         self.eps_w = float(eps_w)
         self._layout_key = None
         self._layout = None
+        self.list_builds = 0
 
     def forces(self, X, R):
         F, _ = self.forces_and_gap(X, R)
@@ -138,31 +139,43 @@ class ThesisRepulsion(CollisionModel):
         X, R = _as_state(X, R)
         return self._forces_and_gap(X, R)
 
+    def _cell_layouts(self, R):
+        """Cell counts of the force search (cutoff 2 max R + rho) and of the pair list (cutoff
+        2 max R + rho + the largest skin, 0.5 max R); they depend on max R and N only."""
+        key = (float(R.max()), len(R))
+        if key != self._layout_key:
+            geo, rng = self.geometry, self.range_cm
+            self._layout = (geo.cell_counts(2.0 * key[0] + rng, key[1]),
+                            geo.cell_counts(2.5 * key[0] + rng, key[1]))
+            self._layout_key = key
+        return self._layout
+
     def _forces_and_gap(self, X, R):
         # X, R already float64 C-contiguous (the sub-step loops call this 4K times per step)
         F = np.empty_like(X)
         if len(R) == 0:
             return F, math.inf
-        key = (float(R.max()), len(R))
-        if key != self._layout_key:                  # cell layout depends on max R and N only
-            self._layout = self.geometry.cell_counts(2.0 * key[0] + self.range_cm, key[1])
-            self._layout_key = key
         geo = self.geometry
-        g = repulsion_kernel(X, R, geo.box, geo.periodic, self._layout,
+        g = repulsion_kernel(X, R, geo.box, geo.periodic, self._cell_layouts(R)[0],
                              self.range_cm, 1.0 / self.eps_p, 1.0 / self.eps_w, F)
         return F, (g if g <= self.range_cm else math.inf)
 
     def min_gap(self, X, R):
         return self.geometry.min_gap(X, R, self.range_cm)
 
-    def predict_compiled(self, X, U, R, gf, inv_m, move, tau, K):
-        """``predict``'s sub-step loop as one Numba kernel (same arithmetic, no Python per step)."""
-        self._forces_and_gap(X, R)                   # sets the cell layout for this N and max R
+    def predict_compiled(self, X, U, R, g, m, free, dt, K):
+        """``predict``'s sub-step loop as one Numba kernel (same arithmetic, no Python per step),
+        the pairs from a Verlet list; arguments as returned by ``_check_step`` (the mass check is
+        done in the kernel: few Python calls, they are slow next to the threaded solves)."""
+        ncell, ncell_list = self._cell_layouts(R)
         geo = self.geometry
         X_out, U_out = np.empty_like(X), np.empty_like(X)
-        predict_kernel(X, np.ascontiguousarray(U), R, np.ascontiguousarray(gf), inv_m, move, tau, K,
-                       geo.box, geo.periodic, self._layout, self.range_cm, 1.0 / self.eps_p,
-                       1.0 / self.eps_w, X_out, U_out)
+        builds = predict_kernel(X, np.ascontiguousarray(U), R, g, m, free, dt, K, geo.box,
+                                geo.periodic, ncell, ncell_list, self.range_cm, 1.0 / self.eps_p,
+                                1.0 / self.eps_w, X_out, U_out)
+        if builds < 0:
+            _check_mass(m, free)                     # raises
+        self.list_builds = builds                    # pair-list builds (tests)
         return U_out, X_out
 
 
@@ -204,7 +217,14 @@ def make_collision_model(case, grid_h) -> CollisionModel:
 # ----------------------------------------------------------------------------------------------
 # sub-stepped particle integration (thesis §4.6 step 3)
 # ----------------------------------------------------------------------------------------------
-def _check_step(X, U, R, m_excess, dt, K, free):
+def _check_mass(m, free):
+    if np.any(free & ~(m > 0)):
+        i = int(np.flatnonzero(free & ~(m > 0))[0])
+        raise ValueError(f"collisions: m_excess[{i}] = {m[i]!r} g for a free particle: the thesis's "
+                         f"sub-steps divide by (rho_d - rho_L) V, which must be positive")
+
+
+def _check_step(X, U, R, m_excess, dt, K, free, check_mass=True):
     X, R = _as_state(X, R)
     U = np.asarray(U, dtype=np.float64)
     m = np.asarray(m_excess, dtype=np.float64).reshape(-1)
@@ -217,10 +237,8 @@ def _check_step(X, U, R, m_excess, dt, K, free):
         raise ValueError(f"collisions: dt = {dt!r} s: must be positive")
     if int(K) != K or K < 1:
         raise ValueError(f"collisions: K = {K!r} sub-steps: must be a positive integer")
-    if np.any(free & ~(m > 0)):
-        i = int(np.flatnonzero(free & ~(m > 0))[0])
-        raise ValueError(f"collisions: m_excess[{i}] = {m[i]!r} g for a free particle: the thesis's "
-                         f"sub-steps divide by (rho_d - rho_L) V, which must be positive")
+    if check_mass:
+        _check_mass(m, free)
     return X, U, R, m, free, int(K)
 
 
@@ -244,14 +262,15 @@ def predict(model, X, U, R, g, m_excess, dt, K, free):
     current predicted position X* = X^{*n,k}.
     Non-free particles keep U and X (they still push the free ones).  Returns (U_half, X_half).
     """
-    X, U, R, m, free, K = _check_step(X, U, R, m_excess, dt, K, free)
-    g = np.asarray(g, dtype=np.float64).reshape(3)
+    compiled = isinstance(model, ThesisRepulsion)     # its kernel checks the masses
+    X, U, R, m, free, K = _check_step(X, U, R, m_excess, dt, K, free, check_mass=not compiled)
+    g = np.ascontiguousarray(g, dtype=np.float64).reshape(3)
+    if compiled and len(R):
+        return model.predict_compiled(X, U, R, g, m, free, dt, K)
     tau = dt / K
     gf = np.where(free[:, None], g[None, :], 0.0)       # gravity on free particles only
     inv_m = np.where(free, 1.0 / np.where(free, m, 1.0), 0.0)[:, None]   # 0: not free
     move = 0.5 * tau * free[:, None]          # non-free particles keep X (and U: gf, a are 0)
-    if isinstance(model, ThesisRepulsion) and len(R):
-        return model.predict_compiled(X, U, R, gf, inv_m[:, 0], move[:, 0], tau, K)
     force = _force_fn(model)
     X = X.copy()
     U = U.copy()

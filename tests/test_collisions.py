@@ -360,5 +360,59 @@ def test_bad_input_errors():
     X, U, R = np.full((1, 3), 0.5), np.zeros((1, 3)), np.full(1, R0)
     with pytest.raises(ValueError, match=r"m_excess\[0\]"):
         predict(NoCollisions(), X, U, R, [0, 0, 0], [0.0], 1e-3, 20, [True])
+    with pytest.raises(ValueError, match=r"m_excess\[1\]"):       # checked in the kernel
+        predict(thesis([1, 1, 1], [True] * 3), np.vstack([X, X + 0.3]), np.zeros((2, 3)),
+                np.full(2, R0), [0, 0, 0], [1e-4, -1e-4], 1e-3, 20, [True, True])
     with pytest.raises(ValueError, match="K"):
         predict(NoCollisions(), X, U, R, [0, 0, 0], [1e-4], 1e-3, 0, [True])
+
+
+# ---------------------------------------------------------------------------------------------
+# the compiled eq.-29 loop (Verlet pair list) against the plain sub-step loop
+# ---------------------------------------------------------------------------------------------
+def reference_predict(model, X, U, R, g, m, dt, K, free):
+    """Eq. 29 as a plain numpy Heun loop, forces from ``model.forces`` (cell list rebuilt at
+    each of the 2K evaluations)."""
+    tau = dt / K
+    gf = np.where(free[:, None], g[None, :], 0.0)
+    inv_m = np.where(free, 1.0 / np.where(free, m, 1.0), 0.0)[:, None]
+    move = 0.5 * tau * free[:, None]
+    X, U = X.copy(), U.copy()
+    a = model.forces(X, R) * inv_m
+    for k in range(K):
+        U_star = U + (gf + a) * tau
+        X_star = X + (U + U_star) * move
+        a_star = model.forces(X_star, R) * inv_m
+        U_new = U + (gf + 0.5 * (a + a_star)) * tau
+        X = X + (U + U_new) * move
+        U = U_new
+        if k < K - 1:
+            a = model.forces(X, R) * inv_m
+    return U, X
+
+
+@pytest.mark.parametrize("box,walls", [((1.0, 0.45, 1.0), (True, False, True)),   # 1 cell, images
+                                       ((1.2, 1.2, 1.2), (True, False, False))])
+def test_predict_pair_list_matches_plain_loop(box, walls):
+    """Dense cluster of 30 spheres, walls and periodic axes, fast enough that the pair list is
+    rebuilt within a call: the same trajectory as the plain loop up to summation round-off."""
+    rng = np.random.default_rng(11)
+    walls = np.array(walls)
+    X, R = random_packing(rng, box, walls, 30, region=(np.zeros(3), np.array([0.9, 0.45, 0.9])))
+    m = 0.1 * (4.0 / 3.0) * math.pi * R ** 3
+    free = np.ones(30, bool)
+    free[3] = False                                     # a held sphere still pushes the others
+    g, dt, K = np.array([-981.0, 0.0, 0.0]), 1e-3, 20
+    U = rng.normal(0.0, 80.0, (30, 3))                  # a few pairs close in by > skin
+    model = thesis(box, walls)
+    assert np.count_nonzero(np.linalg.norm(model.forces(X, R), axis=1)) >= 10
+    builds = 0
+    for _ in range(3):                                  # chained calls, each from the same input
+        Uh, Xh = predict(model, X, U, R, g, m, dt, K, free)
+        builds = max(builds, model.list_builds)
+        Ur, Xr = reference_predict(model, X, U, R, g, m, dt, K, free)
+        assert np.max(np.abs(Uh - Ur)) <= 1e-10 * np.max(np.abs(Ur - U))
+        assert np.max(np.abs(Xh - Xr)) <= 1e-10 * np.max(np.abs(Xr - X))
+        assert np.array_equal(Xh[3], X[3]) and np.array_equal(Uh[3], U[3])
+        X, U = Xh, Uh
+    assert builds >= 2                                  # the list was rebuilt mid-call
