@@ -167,9 +167,12 @@ class HertzContact(CollisionModel):
 
     def max_substep(self, R, m, v_max, g=981.0):
         """Largest safe explicit sub-step [s] for radii R, masses m and a largest approach speed
-        v_max [cm/s]: min(t_c/50 of the lightest pair, friction-dashpot limit 2 v_reg/(mu g))."""
+        v_max [cm/s]: min(t_c/50 of the lightest pair, friction-dashpot limit 2 v_reg/(mu g)).
+        m are the masses ``predict_hertz`` receives (excess masses); with a fluid density set, the
+        contact time is that of the rigid masses m + rho_f V the sub-steps move."""
         r = float(np.min(R))
-        mm = float(np.min(m))
+        R = np.asarray(R, dtype=np.float64)
+        mm = float(np.min(np.asarray(m, dtype=np.float64) + self.fluid_density * (4.0 / 3.0) * math.pi * R ** 3))
         tc = self.contact_time(0.5 * r, 0.5 * mm, max(float(v_max), 1e-12))
         tau = tc / SUBSTEPS_PER_CONTACT
         if self.friction > 0 and g > 0:
