@@ -22,6 +22,11 @@ notes:
     defaults eps_w = 1e-5, eps_p = 2e-5 cm^3/dyn, range 1.5 h = 0.0375 cm at h = R/4).
   - >-
     Run length: as case A (Fig. 5.1 shows "$t = 0.811$ sec."); we run to 0.9 s.
+  - >-
+    Time step: the thesis does not state it; dlm uses its defaults dt_max = 1e-3 s and CFL 0.4. Measured
+    (README, docs/results): halving both lowers the steady slug speed from 3.40 to 3.15 cm/s (7 %); the
+    splitting is first order in dt, and the value extrapolated to dt -> 0 is 2.90 cm/s. For
+    time-accurate numbers set dlm.dt_max_s smaller (cost grows as 1/dt).
 domain:
   size_cm: [1.8, 0.8, 3.6]
   boundaries: [wall, wall, periodic]

@@ -22,6 +22,12 @@ notes:
     defaults eps_w = 1e-5, eps_p = 2e-5 cm^3/dyn, range 1.5 h = 0.0375 cm at h = R/4).
   - >-
     Run length: "at $t = 0.6$ sec, the flow becomes nearly steady"; we run to 1.0 s.
+  - >-
+    Time step: the thesis does not state it; dlm uses its defaults dt_max = 1e-3 s and CFL 0.4. Measured
+    (README, docs/results): halving both lowers the steady slug speed from 4.995 to 4.501 cm/s (10 %); the
+    splitting is first order in dt (three levels, 4.995 / 4.501 / 4.252 cm/s at dt_max = 1e-3 / 5e-4 /
+    2.5e-4 s: observed order 0.99), and the value extrapolated to dt -> 0 is 4.00 cm/s. For
+    time-accurate numbers set dlm.dt_max_s smaller (cost grows as 1/dt).
 domain:
   size_cm: [1.8, 0.8, 3.6]
   boundaries: [wall, periodic, periodic]
