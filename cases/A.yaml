@@ -24,7 +24,8 @@ notes:
     Run length: Fig. 5.1 shows "$t = 0.541$ sec." and "$t = 0.811$ sec."; we run to 0.9 s and take the
     snapshots at 0, 0.541 and 0.811 s.
   - >-
-    Time step: the thesis does not state it; dlm uses its defaults dt_max = 1e-3 s and CFL 0.4. Measured
+    Time step: the thesis writes "Let Δt be the time step" and gives no value; dlm uses its defaults
+    dt_max = 1e-3 s and CFL 0.4. Measured
     (README, docs/results): halving both lowers the steady slug speed from 19.97 to 19.18 cm/s (4 %); the
     splitting is first order in dt, and the value extrapolated to dt -> 0 is 18.4 cm/s. For
     time-accurate numbers set dlm.dt_max_s smaller (cost grows as 1/dt).

@@ -23,7 +23,8 @@ notes:
   - >-
     Run length: "at $t = 0.6$ sec, the flow becomes nearly steady"; we run to 1.0 s.
   - >-
-    Time step: the thesis does not state it; dlm uses its defaults dt_max = 1e-3 s and CFL 0.4. Measured
+    Time step: the thesis writes "Let Δt be the time step" and gives no value; dlm uses its defaults
+    dt_max = 1e-3 s and CFL 0.4. Measured
     (README, docs/results): halving both lowers the steady slug speed from 4.995 to 4.501 cm/s (10 %); the
     splitting is first order in dt (three levels, 4.995 / 4.501 / 4.252 cm/s at dt_max = 1e-3 / 5e-4 /
     2.5e-4 s: observed order 0.99), and the value extrapolated to dt -> 0 is 4.00 cm/s. For

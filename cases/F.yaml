@@ -23,7 +23,8 @@ notes:
   - >-
     Run length: the x velocity rises "at $t = 0.3$ sec"; we run to 1.0 s, like case E.
   - >-
-    Time step: the thesis does not state it; dlm uses its defaults dt_max = 1e-3 s and CFL 0.4. Measured
+    Time step: the thesis writes "Let Δt be the time step" and gives no value; dlm uses its defaults
+    dt_max = 1e-3 s and CFL 0.4. Measured
     (README, docs/results): halving both lowers the steady slug speed from 10.38 to 9.13 cm/s (12 %); the
     splitting is first order in dt, and the value extrapolated to dt -> 0 is 7.88 cm/s. For
     time-accurate numbers set dlm.dt_max_s smaller (cost grows as 1/dt).

@@ -27,7 +27,8 @@ notes:
     Run length: events are described "at $t = 0.5$ sec" and later "When the flow is nearly developed";
     we run to 1.0 s.
   - >-
-    Time step: the thesis does not state it; dlm uses its defaults dt_max = 1e-3 s and CFL 0.4. Measured
+    Time step: the thesis writes "Let Δt be the time step" and gives no value; dlm uses its defaults
+    dt_max = 1e-3 s and CFL 0.4. Measured
     (README, docs/results): halving both lowers the steady slug speed from 5.44 to 4.75 cm/s (13 %); the
     splitting is first order in dt, and the value extrapolated to dt -> 0 is 4.07 cm/s. For
     time-accurate numbers set dlm.dt_max_s smaller (cost grows as 1/dt).
