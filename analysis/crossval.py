@@ -178,6 +178,8 @@ def summary_row(c: dict) -> dict:
         row[f"order_{sim}"] = bd["order"] if bd else math.nan
     bd = c["bands"].get(c["test"]) or {}
     row[f"band_{c['test']}_time_cm_s"] = bd.get("band_time", math.nan)
+    # the test run's steady speed extrapolated to dt -> 0 (Richardson in time, its assumed order)
+    row[f"steady_speed_{c['test']}_dt0_cm_s"] = (bd.get("time") or {}).get("extrapolated", math.nan)
     a = c.get("agreement")
     row["combined_band_cm_s"] = a["combined_band"] if a else math.nan
     row["agree_within_band"] = ("yes" if a["agree"] else "no") if a else "n/a"

@@ -150,7 +150,8 @@ def write_report(out, results, profile, readme, compare_csvs, claims_csv, figure
                   "differences of the trajectories divided by the range of the cfddem trajectory, and each "
                   "method's Richardson band on its steady speed (from its second resolution, plus for dlm the "
                   "band in time from its second time-step limit where run, also shown alone; empty where none "
-                  "was run); *agree* = |difference| ≤ sum of the two bands. dlm uses the thesis's repulsion "
+                  "was run); *agree* = |difference| ≤ sum of the two bands; `steady_speed_dlm_dt0_cm_s` is dlm's speed "
+                  "extrapolated to dt → 0 from its two time steps (first order). dlm uses the thesis's repulsion "
                   "(eqs 12–13), cfddem LIGGGHTS's Hertz–Mindlin.\n")
         md.append(md_table(cmp.drop(columns=["test", "ref"])) + "\n")
         bands_png = Path(main_csvs[0]).parent.parent / "bands.png"

@@ -206,6 +206,8 @@ def test_band_in_time_adds_to_the_band_in_space(tmp_path):
     assert c["test_contact"] == "thesis" and c["ref_contact"] == "liggghts"
     row = pd.read_csv(tmp_path / "out" / "compare.csv", keep_default_na=False)
     assert float(row["band_dlm_time_cm_s"].iloc[0]) == pytest.approx(b["band_time"], rel=1e-9)
+    # order 1, ratio 2: f(dt -> 0) = 2 f(dt/2) - f(dt)
+    assert float(row["steady_speed_dlm_dt0_cm_s"].iloc[0]) == pytest.approx(2 * 1.1 * u - u, rel=1e-6)
     with pytest.raises(KeyError, match="order in the time step"):
         write_comparison(runs["dlm"], runs["cfd"], tmp_path / "out2", test_dt2=runs["dt2"])
 
