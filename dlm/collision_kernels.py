@@ -1,10 +1,12 @@
 """Numba kernels of the thesis's short-range repulsion (thesis §4.2, eqs 12-13).
 
-``repulsion_kernel`` builds a linked cell list, sums the particle-particle forces of eq. 12 once per
-pair (Newton's third law, so the total is exactly antisymmetric), adds the particle-wall forces of
-eq. 13 and returns the smallest surface gap among the pairs it visited.  ``predict_kernel`` runs
+Neighbour search (shared with ``dlm/contact_kernels.py``): a linked cell list (``build_cell_list``)
+turned into a pair list (``build_pairs``) of the pairs within a margin, in the traversal order.
+``repulsion_kernel`` sums the particle-particle forces of eq. 12 over the pairs within range once
+per pair (Newton's third law, so the total is exactly antisymmetric), adds the particle-wall forces
+of eq. 13 and returns the smallest surface gap among those pairs.  ``predict_kernel`` runs
 the eq.-29 sub-steps of ``collisions.predict`` with the same forces, the pairs from a Verlet list
-(``contact_kernels._build_pairs``) rebuilt only when a particle has moved more than skin/2.
+(``build_pairs``) rebuilt only when a particle has moved more than skin/2.
 Orchestration (cell counts, the all-pairs fallback, self images, the skin) lives in
 ``dlm/collisions.py``.
 
@@ -43,11 +45,18 @@ def build_cell_list(X, box, periodic, ncell, cutoff):
         c = (cell[i, 0] * ncell[1] + cell[i, 1]) * ncell[2] + cell[i, 2]
         nxt[i] = head[c]
         head[c] = i
+    return cell, head, nxt, image_counts(box, periodic, ncell, cutoff)
+
+
+@njit(cache=True)
+def image_counts(box, periodic, ncell, cutoff):
+    """mmax (3,): along a periodic axis with fewer than 3 cells, |dx0 + m L| < cutoff needs
+    |m| <= mmax (images to sum); 0 elsewhere (the minimum image is the only one)."""
     mmax = np.zeros(3, np.int64)
     for a in range(3):
         if periodic[a] and ncell[a] < 3:
             mmax[a] = int(cutoff / box[a]) + 1
-    return cell, head, nxt, mmax
+    return mmax
 
 
 @njit(cache=True)
@@ -74,27 +83,21 @@ def neighbour_cells(cell_i, ncell, periodic, nb, nnb):
 
 
 @njit(cache=True)
-def repulsion_kernel(X, R, box, periodic, ncell, rng, inv_eps_p, inv_eps_w, F):
-    """Fill F (N, 3) with eqs 12 + 13; return the smallest pair surface gap seen (inf if none).
-
-    ncell[a] cells of size box[a]/ncell[a] >= cutoff = 2 max(R) + rng along axis a.  Along a
-    periodic axis with ncell >= 3 the minimum image is the only image within the cutoff
-    (box >= 3 cutoff); with fewer cells every cell is a neighbour and every image within the
-    cutoff is summed.  ncell = (1, 1, 1) is the exact all-pairs search.
-    """
+def build_pairs(X, R, box, periodic, ncell, skin):
+    """Pair list: every pair (i < j) with some image closer than R_i + R_j + skin, found with a
+    cell list of cutoff 2 max(R) + skin (ncell cells at least that wide), in the order of the
+    cell-list traversal.  skin = force range (the force kernels) or range + a Verlet skin (the
+    sub-step loops).  Returns the pairs (P, 2)."""
     n = X.shape[0]
-    F[:, :] = 0.0
-    best_gap = np.inf
-    if n == 0:
-        return best_gap
     rmax = 0.0
     for i in range(n):
         rmax = max(rmax, R[i])
-    cutoff = 2.0 * rmax + rng
-
+    cutoff = 2.0 * rmax + skin
     cell, head, nxt, mmax = build_cell_list(X, box, periodic, ncell, cutoff)
-    nb = np.empty((3, 3), np.int64)     # neighbour cells per axis (unique), at most 3 when ncell >= 3
+    nb = np.empty((3, 3), np.int64)
     nnb = np.empty(3, np.int64)
+    pairs = np.empty((8 * n + 16, 2), np.int64)
+    npair = 0
     for i in range(n):
         neighbour_cells(cell[i], ncell, periodic, nb, nnb)
         for p0 in range(nnb[0]):
@@ -103,13 +106,90 @@ def repulsion_kernel(X, R, box, periodic, ncell, rng, inv_eps_p, inv_eps_w, F):
                     c = (nb[0, p0] * ncell[1] + nb[1, p1]) * ncell[2] + nb[2, p2]
                     j = head[c]
                     while j >= 0:
-                        if j > i:
-                            best_gap = _pair(i, j, X, R, box, periodic, mmax, rng, inv_eps_p,
-                                             F, best_gap)
+                        if j > i and _within(i, j, X, R, box, periodic, mmax, skin):
+                            if npair == pairs.shape[0]:
+                                grown = np.empty((2 * npair, 2), np.int64)
+                                grown[:npair] = pairs
+                                pairs = grown
+                            pairs[npair, 0] = i
+                            pairs[npair, 1] = j
+                            npair += 1
                         j = nxt[j]
+    return pairs[:npair]
 
-    _walls(X, R, box, periodic, rng, inv_eps_w, F)
-    return best_gap
+
+@njit(cache=True)
+def _within(i, j, X, R, box, periodic, mmax, skin):
+    """True if some image of the pair (i, j) has centre distance < R_i + R_j + skin."""
+    b0 = _separation(X[i, 0] - X[j, 0], box[0], periodic[0])
+    b1 = _separation(X[i, 1] - X[j, 1], box[1], periodic[1])
+    b2 = _separation(X[i, 2] - X[j, 2], box[2], periodic[2])
+    reach = R[i] + R[j] + skin
+    for m0 in range(-mmax[0], mmax[0] + 1):
+        dx = b0 + m0 * box[0]
+        for m1 in range(-mmax[1], mmax[1] + 1):
+            dy = b1 + m1 * box[1]
+            for m2 in range(-mmax[2], mmax[2] + 1):
+                dz = b2 + m2 * box[2]
+                if dx * dx + dy * dy + dz * dz < reach * reach:
+                    return True
+    return False
+
+
+@njit(cache=True)
+def moved_beyond(X, Xref, half2):
+    """True if some particle is farther than sqrt(half2) (= skin/2) from its position at the
+    last list build."""
+    for i in range(X.shape[0]):
+        d0 = X[i, 0] - Xref[i, 0]
+        d1 = X[i, 1] - Xref[i, 1]
+        d2 = X[i, 2] - Xref[i, 2]
+        if d0 * d0 + d1 * d1 + d2 * d2 > half2:
+            return True
+    return False
+
+
+@njit(cache=True)
+def repulsion_kernel(X, R, box, periodic, ncell, rng, inv_eps_p, inv_eps_w, F):
+    """Fill F (N, 3) with eqs 12 + 13; return the smallest surface gap of the pairs within range
+    (inf if none).
+
+    ncell[a] cells of size box[a]/ncell[a] >= cutoff = 2 max(R) + rng along axis a.  Along a
+    periodic axis with ncell >= 3 the minimum image is the only image within the cutoff
+    (box >= 3 cutoff); with fewer cells every cell is a neighbour and every image within the
+    cutoff is summed.  ncell = (1, 1, 1) is the exact all-pairs search.
+    """
+    n = X.shape[0]
+    F[:, :] = 0.0
+    if n == 0:
+        return np.inf
+    rmax = 0.0
+    for i in range(n):
+        rmax = max(rmax, R[i])
+    pairs = build_pairs(X, R, box, periodic, ncell, rng)
+    mmax = image_counts(box, periodic, ncell, 2.0 * rmax + rng)
+    return _pair_list_forces(X, R, box, periodic, mmax, pairs, rng, inv_eps_p, inv_eps_w, F)
+
+
+@njit(cache=True)
+def smallest_pair_gap(X, R, box, periodic, rng):
+    """Exact smallest surface gap over all pairs and their images (all-pairs search; the images
+    those of a cutoff 2 max R + rng, as repulsion_kernel with one cell)."""
+    n = X.shape[0]
+    if n < 2:
+        return np.inf
+    rmax = 0.0
+    for i in range(n):
+        rmax = max(rmax, R[i])
+    one = np.ones(3, np.int64)
+    # every pair's minimum image is closer than R_i + R_j + box[0] + box[1] + box[2]
+    pairs = build_pairs(X, R, box, periodic, one, box[0] + box[1] + box[2])
+    mmax = image_counts(box, periodic, one, 2.0 * rmax + rng)
+    F = np.zeros((n, 3))
+    gap = np.inf
+    for p in range(pairs.shape[0]):
+        gap = _pair(pairs[p, 0], pairs[p, 1], X, R, box, periodic, mmax, rng, 0.0, F, gap)
+    return gap
 
 
 @njit(cache=True)
@@ -167,36 +247,15 @@ def _separation(d, length, periodic):
 # eq. 29 sub-steps in one compiled loop, with a Verlet pair list (as contact_kernels's Hertz one)
 # ----------------------------------------------------------------------------------------------
 @njit(cache=True)
-def _list_forces(X, R, box, periodic, mmax, pairs, rng, inv_eps_p, inv_eps_w, F):
-    """Fill F with eqs 12 + 13, the pairs taken from a pair list (each once: Newton's third law
-    exact); same images and arithmetic as repulsion_kernel (no gap)."""
+def _pair_list_forces(X, R, box, periodic, mmax, pairs, rng, inv_eps_p, inv_eps_w, F):
+    """Fill F with eqs 12 + 13 over a pair list (each pair once: Newton's third law exact);
+    returns the smallest surface gap of the listed pairs."""
     F[:, :] = 0.0
+    gap = np.inf
     for p in range(pairs.shape[0]):
-        i = pairs[p, 0]
-        j = pairs[p, 1]
-        b0 = _separation(X[i, 0] - X[j, 0], box[0], periodic[0])
-        b1 = _separation(X[i, 1] - X[j, 1], box[1], periodic[1])
-        b2 = _separation(X[i, 2] - X[j, 2], box[2], periodic[2])
-        reach = R[i] + R[j] + rng
-        reach2 = reach * reach
-        for m0 in range(-mmax[0], mmax[0] + 1):
-            dx = b0 + m0 * box[0]
-            for m1 in range(-mmax[1], mmax[1] + 1):
-                dy = b1 + m1 * box[1]
-                for m2 in range(-mmax[2], mmax[2] + 1):
-                    dz = b2 + m2 * box[2]
-                    d2 = dx * dx + dy * dy + dz * dz
-                    if d2 < reach2:
-                        dist = math.sqrt(d2)
-                        if dist < reach:
-                            s = inv_eps_p * (reach - dist) ** 2      # eq. 12, not normalised
-                            F[i, 0] += s * dx
-                            F[i, 1] += s * dy
-                            F[i, 2] += s * dz
-                            F[j, 0] -= s * dx
-                            F[j, 1] -= s * dy
-                            F[j, 2] -= s * dz
+        gap = _pair(pairs[p, 0], pairs[p, 1], X, R, box, periodic, mmax, rng, inv_eps_p, F, gap)
     _walls(X, R, box, periodic, rng, inv_eps_w, F)
+    return gap
 
 
 @njit(cache=True)
@@ -206,7 +265,7 @@ def predict_kernel(X, U, R, g, m, free, dt, K, box, periodic, ncell, ncell_list,
     arithmetic of ``collisions.predict``); non-free particles get g, 1/m and the X step set to 0.
     Returns -1 (nothing done) if a free particle has m <= 0.
 
-    Pairs come from a Verlet list (contact_kernels._build_pairs with margin rng + skin: some image
+    Pairs come from a Verlet list (``build_pairs`` with margin rng + skin: some image
     closer than R_i + R_j + rng + skin), rebuilt before a force evaluation whenever a particle has
     moved more than skin/2 since the last build, so no pair within the range is ever missed.
     ncell is the force layout (cutoff 2 max R + rng: the images, as repulsion_kernel), ncell_list
@@ -225,10 +284,7 @@ def predict_kernel(X, U, R, g, m, free, dt, K, box, periodic, ncell, ncell_list,
     vmax = umax * math.sqrt(3.0) + math.sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]) * dt
     skin = min(0.5 * rmax, max(0.1 * rmax, 2.0 * vmax * dt))
     tau = dt / K
-    mmax = np.zeros(3, np.int64)          # images, as build_cell_list at cutoff 2 max R + rng
-    for a in range(3):
-        if periodic[a] and ncell[a] < 3:
-            mmax[a] = int((2.0 * rmax + rng) / box[a]) + 1
+    mmax = image_counts(box, periodic, ncell, 2.0 * rmax + rng)     # force images
     gf = np.zeros((n, 3))
     inv_m = np.zeros(n)
     move = np.zeros(n)
@@ -246,34 +302,30 @@ def predict_kernel(X, U, R, g, m, free, dt, K, box, periodic, ncell, ncell_list,
             X_out[i, a] = X[i, a]
             U_out[i, a] = U[i, a]
     Xref = X_out.copy()
-    pairs = _ck._build_pairs(Xref, R, box, periodic, ncell_list, rng + skin)
+    pairs = build_pairs(Xref, R, box, periodic, ncell_list, rng + skin)
     builds = 1
     half2 = 0.25 * skin * skin
-    _list_forces(X_out, R, box, periodic, mmax, pairs, rng, inv_eps_p, inv_eps_w, F)
+    _pair_list_forces(X_out, R, box, periodic, mmax, pairs, rng, inv_eps_p, inv_eps_w, F)
     for k in range(K):
         for i in range(n):
             for a in range(3):
                 A[i, a] = F[i, a] * inv_m[i]
                 us = U_out[i, a] + (gf[i, a] + A[i, a]) * tau
                 Xs[i, a] = X_out[i, a] + (U_out[i, a] + us) * move[i]
-        if _ck._moved(Xs, Xref, half2):
+        if moved_beyond(Xs, Xref, half2):
             Xref[:, :] = Xs
-            pairs = _ck._build_pairs(Xref, R, box, periodic, ncell_list, rng + skin)
+            pairs = build_pairs(Xref, R, box, periodic, ncell_list, rng + skin)
             builds += 1
-        _list_forces(Xs, R, box, periodic, mmax, pairs, rng, inv_eps_p, inv_eps_w, F)
+        _pair_list_forces(Xs, R, box, periodic, mmax, pairs, rng, inv_eps_p, inv_eps_w, F)
         for i in range(n):
             for a in range(3):
                 u_new = U_out[i, a] + (gf[i, a] + 0.5 * (A[i, a] + F[i, a] * inv_m[i])) * tau
                 X_out[i, a] = X_out[i, a] + (U_out[i, a] + u_new) * move[i]
                 U_out[i, a] = u_new
         if k < K - 1:
-            if _ck._moved(X_out, Xref, half2):
+            if moved_beyond(X_out, Xref, half2):
                 Xref[:, :] = X_out
-                pairs = _ck._build_pairs(Xref, R, box, periodic, ncell_list, rng + skin)
+                pairs = build_pairs(Xref, R, box, periodic, ncell_list, rng + skin)
                 builds += 1
-            _list_forces(X_out, R, box, periodic, mmax, pairs, rng, inv_eps_p, inv_eps_w, F)
+            _pair_list_forces(X_out, R, box, periodic, mmax, pairs, rng, inv_eps_p, inv_eps_w, F)
     return builds
-
-
-# last: contact_kernels imports this module's helpers (a circular import either way round)
-import dlm.contact_kernels as _ck  # noqa: E402

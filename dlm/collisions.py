@@ -18,7 +18,7 @@ import numbers
 
 import numpy as np
 
-from dlm.collision_kernels import predict_kernel, repulsion_kernel
+from dlm.collision_kernels import predict_kernel, repulsion_kernel, smallest_pair_gap
 
 
 # ----------------------------------------------------------------------------------------------
@@ -70,19 +70,17 @@ class _Box:
         return float(self.box[self.periodic].min() - 2.0 * R.max())
 
     def pair_gap(self, X, R, rng):
-        """Exact smallest pair gap over all images: cell-list search with cutoff 2 max(R) + rng,
-        falling back to all pairs when nothing closer than rng was found (then the cell list
-        cannot certify the minimum)."""
+        """Exact smallest pair gap over all images: the pairs within range (cell-list search with
+        cutoff 2 max(R) + rng), falling back to all pairs when none is within range."""
         if len(R) < 2:
             return math.inf
         F = np.empty_like(X)
         cutoff = 2.0 * R.max() + rng
         g = repulsion_kernel(X, R, self.box, self.periodic, self.cell_counts(cutoff, len(R)),
                              rng, 0.0, 0.0, F)
-        # unvisited pairs have centre distance >= cutoff, i.e. gap >= rng: g is exact if g <= rng
+        # g is the smallest gap of the pairs within range; exact unless there are none
         if g > rng:
-            g = repulsion_kernel(X, R, self.box, self.periodic, np.ones(3, np.int64),
-                                 rng, 0.0, 0.0, F)
+            g = smallest_pair_gap(X, R, self.box, self.periodic, rng)
         return float(g)
 
     def min_gap(self, X, R, rng):

@@ -1,15 +1,14 @@
 """Numba kernel of the matched (Hertz) contact model of ``dlm/contact_hertz.py``.
 
-One kernel: a linked cell list over the particles (same layout and conventions as
-``dlm/collision_kernels.py``: unwrapped positions, periodic axes by images, walls at the planes 0 and
-box[a]; its minimum-image helper ``_separation`` is reused), then for every overlapping pair and
-every particle overlapping a wall the Hertz normal force with restitution damping and a regularised
+``hertz_kernel``: the overlapping pairs from the neighbour search of ``dlm/collision_kernels.py``
+(``build_pairs``; same conventions: unwrapped positions, periodic axes by images, walls at the
+planes 0 and box[a]), then for every overlapping pair and every particle overlapping a wall the
+Hertz normal force with restitution damping and a regularised
 Coulomb tangential force, with the torques they exert.  Forces are added once per pair with opposite
 signs (Newton's third law exact, so momentum is conserved to round-off).
 
 ``predict_hertz_kernel`` runs the whole sub-step loop of ``contact_hertz.predict_hertz`` in one
-call: the same pair and wall forces, with the pairs from a Verlet list (cell list of cutoff
-2 max R + skin, rebuilt only when a particle has moved more than skin/2) instead of a cell list
+call: the same pair and wall forces, with the pairs from a Verlet list (``build_pairs`` with margin skin, rebuilt only when a particle has moved more than skin/2) instead of a cell list
 rebuilt at each of the 2K force evaluations.
 
 Units CGS: X, R, box in cm; U in cm/s; W in 1/s; m in g; Yeff in dyn/cm^2; F in dyn; T in dyn cm.
@@ -21,45 +20,27 @@ import math
 import numpy as np
 from numba import njit
 
-from dlm.collision_kernels import _separation, build_cell_list, neighbour_cells
+from dlm.collision_kernels import _separation, build_pairs, image_counts, moved_beyond
 
 
 @njit(cache=True)
 def hertz_kernel(X, U, W, R, m, box, periodic, ncell, yeff, damping, mu, v_reg, limit_force, F, T):
-    """Fill F, T (N, 3) with the contact forces and torques; return the smallest pair surface gap
-    among the pairs visited (inf if none).  ``damping`` is the factor c of the normal dashpot
-    gamma_n = c sqrt(S_n m*) (LIGGGHTS: c = -2 sqrt(5/6) beta, see contact_hertz.py)."""
+    """Fill F, T (N, 3) with the contact forces and torques; return the smallest surface gap of
+    the pairs in contact (inf if none).  ``damping`` is the factor c of the normal dashpot
+    gamma_n = c sqrt(S_n m*) (LIGGGHTS: c = -2 sqrt(5/6) beta, see contact_hertz.py).  ncell: cells
+    at least 2 max R wide."""
     n = X.shape[0]
     F[:, :] = 0.0
     T[:, :] = 0.0
-    best_gap = np.inf
     if n == 0:
-        return best_gap
+        return np.inf
     rmax = 0.0
     for i in range(n):
         rmax = max(rmax, R[i])
-    cutoff = 2.0 * rmax
-
-    # --- linked cell list (cells at least `cutoff` wide, shared with collision_kernels.py)
-    cell, head, nxt, mmax = build_cell_list(X, box, periodic, ncell, cutoff)
-    nb = np.empty((3, 3), np.int64)
-    nnb = np.empty(3, np.int64)
-    for i in range(n):
-        neighbour_cells(cell[i], ncell, periodic, nb, nnb)
-        for p0 in range(nnb[0]):
-            for p1 in range(nnb[1]):
-                for p2 in range(nnb[2]):
-                    c = (nb[0, p0] * ncell[1] + nb[1, p1]) * ncell[2] + nb[2, p2]
-                    j = head[c]
-                    while j >= 0:
-                        if j > i:
-                            best_gap = _pair(i, j, X, U, W, R, m, box, periodic, mmax, yeff,
-                                             damping, mu, v_reg, limit_force, F, T, best_gap)
-                        j = nxt[j]
-
-    _walls(X, U, W, R, m, box, periodic, yeff, damping, mu, v_reg, limit_force, F, T,
-           np.zeros(3))
-    return best_gap
+    pairs = build_pairs(X, R, box, periodic, ncell, 0.0)        # the overlapping pairs
+    mmax = image_counts(box, periodic, ncell, 2.0 * rmax)
+    return _pair_forces(X, U, W, R, m, box, periodic, mmax, pairs, yeff, damping, mu, v_reg,
+                        limit_force, F, T, np.zeros(3))
 
 
 @njit(cache=True)
@@ -163,63 +144,13 @@ def _contact(i, j, nx, ny, nz, delta, reff, meff, ri, rj, vx, vy, vz, yeff, damp
 # ----------------------------------------------------------------------------------------------
 # sub-stepped predictor (contact_hertz.predict_hertz) in one compiled loop, with a pair list
 # ----------------------------------------------------------------------------------------------
-@njit(cache=True)
-def _build_pairs(X, R, box, periodic, ncell, skin):
-    """Verlet pair list: every pair (i < j) with some image closer than R_i + R_j + skin, found
-    with a cell list of cutoff 2 max(R) + skin (ncell cells at least that wide).  Returns the
-    pairs (P, 2)."""
-    n = X.shape[0]
-    rmax = 0.0
-    for i in range(n):
-        rmax = max(rmax, R[i])
-    cutoff = 2.0 * rmax + skin
-    cell, head, nxt, mmax = build_cell_list(X, box, periodic, ncell, cutoff)
-    nb = np.empty((3, 3), np.int64)
-    nnb = np.empty(3, np.int64)
-    pairs = np.empty((8 * n + 16, 2), np.int64)
-    npair = 0
-    for i in range(n):
-        neighbour_cells(cell[i], ncell, periodic, nb, nnb)
-        for p0 in range(nnb[0]):
-            for p1 in range(nnb[1]):
-                for p2 in range(nnb[2]):
-                    c = (nb[0, p0] * ncell[1] + nb[1, p1]) * ncell[2] + nb[2, p2]
-                    j = head[c]
-                    while j >= 0:
-                        if j > i and _within(i, j, X, R, box, periodic, mmax, skin):
-                            if npair == pairs.shape[0]:
-                                grown = np.empty((2 * npair, 2), np.int64)
-                                grown[:npair] = pairs
-                                pairs = grown
-                            pairs[npair, 0] = i
-                            pairs[npair, 1] = j
-                            npair += 1
-                        j = nxt[j]
-    return pairs[:npair]
-
-
-@njit(cache=True)
-def _within(i, j, X, R, box, periodic, mmax, skin):
-    """True if some image of the pair (i, j) has centre distance < R_i + R_j + skin."""
-    b0 = _separation(X[i, 0] - X[j, 0], box[0], periodic[0])
-    b1 = _separation(X[i, 1] - X[j, 1], box[1], periodic[1])
-    b2 = _separation(X[i, 2] - X[j, 2], box[2], periodic[2])
-    reach = R[i] + R[j] + skin
-    for m0 in range(-mmax[0], mmax[0] + 1):
-        dx = b0 + m0 * box[0]
-        for m1 in range(-mmax[1], mmax[1] + 1):
-            dy = b1 + m1 * box[1]
-            for m2 in range(-mmax[2], mmax[2] + 1):
-                dz = b2 + m2 * box[2]
-                if dx * dx + dy * dy + dz * dz < reach * reach:
-                    return True
-    return False
 
 
 @njit(cache=True)
 def _pair_forces(X, U, W, R, m, box, periodic, mmax, pairs, yeff, damping, mu, v_reg,
                  limit_force, F, T, nrm):
-    """hertz_kernel's forces with the pairs taken from a pair list instead of a cell list."""
+    """Contact forces and torques over a pair list (each pair once) plus the walls; returns the
+    smallest surface gap of the listed pairs."""
     F[:, :] = 0.0
     T[:, :] = 0.0
     gap = np.inf
@@ -227,6 +158,7 @@ def _pair_forces(X, U, W, R, m, box, periodic, mmax, pairs, yeff, damping, mu, v
         gap = _pair(pairs[p, 0], pairs[p, 1], X, U, W, R, m, box, periodic, mmax, yeff, damping,
                     mu, v_reg, limit_force, F, T, gap)
     _walls(X, U, W, R, m, box, periodic, yeff, damping, mu, v_reg, limit_force, F, T, nrm)
+    return gap
 
 
 @njit(cache=True)
@@ -245,10 +177,7 @@ def predict_hertz_kernel(X, U, W, R, m, gf, inv_m, inv_i, move, tau, K, box, per
     rmax = 0.0
     for i in range(n):
         rmax = max(rmax, R[i])
-    mmax = np.zeros(3, np.int64)          # contact images, as build_cell_list at cutoff 2 max R
-    for a in range(3):
-        if periodic[a] and ncell[a] < 3:
-            mmax[a] = int(2.0 * rmax / box[a]) + 1
+    mmax = image_counts(box, periodic, ncell, 2.0 * rmax)     # contact images
     F = np.empty((n, 3))
     T = np.empty((n, 3))
     Fs = np.empty((n, 3))
@@ -265,7 +194,7 @@ def predict_hertz_kernel(X, U, W, R, m, gf, inv_m, inv_i, move, tau, K, box, per
             U_out[i, a] = U[i, a]
             W_out[i, a] = W[i, a]
     Xref = X_out.copy()
-    pairs = _build_pairs(Xref, R, box, periodic, ncell_list, skin)
+    pairs = build_pairs(Xref, R, box, periodic, ncell_list, skin)
     builds = 1
     half2 = 0.25 * skin * skin
     _pair_forces(X_out, U_out, W_out, R, m, box, periodic, mmax, pairs, yeff, damping, mu, v_reg,
@@ -279,9 +208,9 @@ def predict_hertz_kernel(X, U, W, R, m, gf, inv_m, inv_i, move, tau, K, box, per
                 Us[i, a] = U_out[i, a] + (gf[i, a] + A[i, a]) * tau
                 Ws[i, a] = W_out[i, a] + AL[i, a] * tau
                 Xs[i, a] = X_out[i, a] + (U_out[i, a] + Us[i, a]) * move[i]
-        if _moved(Xs, Xref, half2):
+        if moved_beyond(Xs, Xref, half2):
             Xref[:, :] = Xs
-            pairs = _build_pairs(Xref, R, box, periodic, ncell_list, skin)
+            pairs = build_pairs(Xref, R, box, periodic, ncell_list, skin)
             builds += 1
         _pair_forces(Xs, Us, Ws, R, m, box, periodic, mmax, pairs, yeff, damping, mu, v_reg,
                      limit_force, Fs, Ts, nrm)
@@ -293,23 +222,10 @@ def predict_hertz_kernel(X, U, W, R, m, gf, inv_m, inv_i, move, tau, K, box, per
                 X_out[i, a] = X_out[i, a] + (U_out[i, a] + u_new) * move[i]
                 U_out[i, a] = u_new
         if k < K - 1:
-            if _moved(X_out, Xref, half2):
+            if moved_beyond(X_out, Xref, half2):
                 Xref[:, :] = X_out
-                pairs = _build_pairs(Xref, R, box, periodic, ncell_list, skin)
+                pairs = build_pairs(Xref, R, box, periodic, ncell_list, skin)
                 builds += 1
             _pair_forces(X_out, U_out, W_out, R, m, box, periodic, mmax, pairs, yeff, damping, mu,
                          v_reg, limit_force, F, T, nrm)
     return builds
-
-
-@njit(cache=True)
-def _moved(X, Xref, half2):
-    """True if some particle is farther than sqrt(half2) (= skin/2) from its position at the
-    last list build."""
-    for i in range(X.shape[0]):
-        d0 = X[i, 0] - Xref[i, 0]
-        d1 = X[i, 1] - Xref[i, 1]
-        d2 = X[i, 2] - Xref[i, 2]
-        if d0 * d0 + d1 * d1 + d2 * d2 > half2:
-            return True
-    return False
