@@ -149,7 +149,7 @@ class ThesisRepulsion(CollisionModel):
         return self._layout
 
     def _forces_and_gap(self, X, R):
-        # X, R already float64 C-contiguous (the sub-step loops call this 4K times per step)
+        # X, R already float64 C-contiguous (_as_state)
         F = np.empty_like(X)
         if len(R) == 0:
             return F, math.inf
