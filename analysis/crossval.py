@@ -212,7 +212,7 @@ def fig_bands(compare_jsons, path, hertz_jsons=()):
     xs = [k for k, c in enumerate(cs) if c["case"] in hz]
     if xs:
         hc = [hz[cs[k]["case"]] for k in xs]
-        ax.errorbar(np.array(xs) - 0.0, [c["slug"]["phases"][0]["steady_speed_test_cm_s"] for c in hc],
+        ax.errorbar(xs, [c["slug"]["phases"][0]["steady_speed_test_cm_s"] for c in hc],
                     yerr=[c["bands"].get(c["test"], {}).get("band", 0.0) for c in hc], fmt="^", capsize=4,
                     label="dlm, matched Hertz contact (bar: band in space)")
     ax.set_xticks(x, [c["case"] for c in cs])

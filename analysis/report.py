@@ -119,14 +119,21 @@ def contact_decomposition(main: pd.DataFrame, hertz: pd.DataFrame) -> pd.DataFra
 
 
 def band_assumptions(compare_csvs) -> list[str]:
-    seen = {}
+    seen, in_time = {}, {}
     for p in compare_csvs:
         j = Path(p).with_name("compare.json")
         if j.exists():
             for sim, b in json.loads(j.read_text())["bands"].items():
-                seen.setdefault(sim, (b["order"], b["ratio"], b["safety"]))
-    return [f"- {sim}: assumed order {o:g} in the grid spacing, spacing ratio {r:.3g}, safety factor {s:g} "
-            "(Roache, two levels)" for sim, (o, r, s) in seen.items()]
+                if "spacing_cm" in b:
+                    seen.setdefault(sim, (b["order"], b["ratio"], b["safety"]))
+                if "time" in b:
+                    t = b["time"]
+                    in_time.setdefault(sim, (t["order"], t["ratio"], t["safety"]))
+    lines = [f"- {sim}: assumed order {o:g} in the grid spacing, spacing ratio {r:.3g}, safety factor {s:g} "
+             "(Roache, two levels)" for sim, (o, r, s) in seen.items()]
+    lines += [f"- {sim}, band in time: assumed order {o:g} in dt, time-step ratio {r:.3g}, safety factor {s:g}; "
+              "added to the band in space" for sim, (o, r, s) in in_time.items()]
+    return lines
 
 
 def write_report(out, results, profile, readme, compare_csvs, claims_csv, figures, summary_csv=None):
