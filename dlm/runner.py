@@ -1,4 +1,5 @@
-"""Run orchestration: time loop, outputs at fixed times, events, checkpoints and resume.
+"""Run orchestration: the time loop, with its guards and statistics as callbacks
+(dlm/callbacks.py), outputs at fixed times, events, checkpoints and resume.
 
 Steps are clipped so that output times, field-output times and event times are hit exactly; the
 run is then a deterministic function of the case, and ``resume`` from a checkpoint reproduces an
@@ -6,7 +7,6 @@ uninterrupted run bit for bit (same thread count assumed).
 """
 from __future__ import annotations
 
-import math
 import sys
 import time
 from pathlib import Path
@@ -15,15 +15,44 @@ import numpy as np
 
 from slugflow import runio
 
-from . import output
+from .callbacks import (Every, FiniteValues, MinimumTimeStep, OverlapRunaway, OverlapStatistics,
+                        TimeStepStatistics, new_statistics)
+from .io import vtk
+from .io.checkpoint import load_checkpoint, save_checkpoint
+from .io.progress import ProgressReporter
 from .simulation import SUBSTEPS, Simulation, SimulationError, case_digest
 
 TIME_TOL = 1e-12          # s; two times closer than this are the same
 
 
-def _stop_times(case):
-    r = case["run"]
-    return r["output_interval_s"], r["field_output_interval_s"], r["end_time_s"]
+class OutputSchedule:
+    """Output, field-output and end times, and the clipping of steps so that they are hit exactly.
+
+    ``n_out``/``n_field``: rows/snapshots written so far; the next are due at n_out * interval.
+    """
+
+    def __init__(self, run):
+        self.d_out = run["output_interval_s"]
+        self.d_field = run["field_output_interval_s"]
+        self.t_end = run["end_time_s"]
+        self.n_out = 0
+        self.n_field = 0
+
+    def clip(self, t, dt, limiter, t_event):
+        """(dt, limiter) ending at the next stop time (output, field output, event, end) when it
+        is within reach, or halving the distance to it to avoid a sliver step after the next."""
+        stop = min(self.n_out * self.d_out, self.n_field * self.d_field, t_event, self.t_end)
+        if t + dt >= stop - TIME_TOL:
+            return stop - t, "clipped"
+        if t + 1.5 * dt > stop:
+            return 0.5 * (stop - t), "clipped"
+        return dt, limiter
+
+    def output_due(self, t):
+        return abs(t - self.n_out * self.d_out) <= TIME_TOL
+
+    def field_output_due(self, t):
+        return abs(t - self.n_field * self.d_field) <= TIME_TOL
 
 
 class Runner:
@@ -35,32 +64,41 @@ class Runner:
         self.stream = stream if stream is not None else sys.stderr
         self.rows = []
         self.frames = []
-        self.n_out = 0           # output rows written
-        self.n_field = 0         # field snapshots written
+        self.schedule = OutputSchedule(case["run"])
         self.wall_before = 0.0   # wall time of earlier (resumed) segments
-        self.dt_stats = {"min": math.inf, "max": 0.0, "sum": 0.0, "cfl": 0, "dt_max": 0, "clipped": 0,
-                         "overlap_steps": 0, "deepest_overlap_cm": 0.0}
+        self.dt_stats = new_statistics()
         self.ckpt_path = self.out / "checkpoint.npz"
+        # called in this order (dlm/callbacks.py); the guards raise SimulationError
+        self.callbacks = [
+            MinimumTimeStep(case["dlm"]["dt_min_s"]),
+            TimeStepStatistics(self.dt_stats),
+            FiniteValues(),
+            OverlapStatistics(self.dt_stats),
+            OverlapRunaway.half_smallest_radius(self.sim.R),
+            Every(self._write_due_outputs),
+            Every(self._checkpoint, every=case["dlm"]["checkpoint_every_steps"]),
+        ]
 
     # ------------------------------------------------------------------------------------------
     def _save_checkpoint(self):
-        output.save_checkpoint(self.ckpt_path, {
+        save_checkpoint(self.ckpt_path, {
             "digest": case_digest(self.case), "sim": self.sim.state(),
-            "rows": np.array(self.rows), "frames": self.frames, "n_out": self.n_out,
-            "n_field": self.n_field, "wall": self.wall_before + (time.perf_counter() - self.t_wall0),
+            "rows": np.array(self.rows), "frames": self.frames, "n_out": self.schedule.n_out,
+            "n_field": self.schedule.n_field,
+            "wall": self.wall_before + (time.perf_counter() - self.t_wall0),
             "dt_stats": dict(self.dt_stats)})
 
     def _load_checkpoint(self):
         if not self.ckpt_path.exists():
             raise SimulationError(f"--resume: no checkpoint in {self.out}")
-        s = output.load_checkpoint(self.ckpt_path)
+        s = load_checkpoint(self.ckpt_path)
         if s["digest"] != case_digest(self.case):
             raise SimulationError(f"--resume: {self.ckpt_path} was written for a different case "
                                   "(physics or numerics changed)")
         self.sim.restore(s["sim"])
         self.rows = [list(r) for r in np.asarray(s["rows"]).reshape(-1, len(runio.SLUG_COLUMNS))]
         self.frames = list(s["frames"])
-        self.n_out, self.n_field = int(s["n_out"]), int(s["n_field"])
+        self.schedule.n_out, self.schedule.n_field = int(s["n_out"]), int(s["n_field"])
         self.wall_before = float(s["wall"])
         self.dt_stats.update(s["dt_stats"])
 
@@ -70,85 +108,67 @@ class Runner:
 
     def _write_fields(self):
         sim = self.sim
-        vtk = self.out / "vtk"
-        vtk.mkdir(parents=True, exist_ok=True)
-        name = f"{self.n_field:05d}"
-        output.write_fluid_vtr(vtk / f"fluid_{name}.vtr", sim.grid, sim.u, sim.p, sim.indicator(), sim.t)
+        vtk_dir = self.out / "vtk"
+        vtk_dir.mkdir(parents=True, exist_ok=True)
+        name = f"{self.schedule.n_field:05d}"
+        vtk.write_fluid_vtr(vtk_dir / f"fluid_{name}.vtr", sim.grid, sim.u, sim.p, sim.indicator(), sim.t)
         self.pvd_fluid.add(sim.t, f"vtk/fluid_{name}.vtr")
         if len(sim.X):
-            output.write_particles_vtp(vtk / f"particles_{name}.vtp", sim.X, sim.R, sim.U, sim.W,
-                                       np.arange(len(sim.X)), sim.t, sim.grid)
+            vtk.write_particles_vtp(vtk_dir / f"particles_{name}.vtp", sim.X, sim.R, sim.U, sim.W,
+                                    np.arange(len(sim.X)), sim.t, sim.grid)
             self.pvd_particles.add(sim.t, f"vtk/particles_{name}.vtp")
-        self.n_field += 1
+        self.schedule.n_field += 1
 
     def _record(self, dt):
         self.rows.append(self.sim.slug_row(dt, self.sim.last_max_div))
         self.frames.append(self.sim.particle_frame())
-        self.n_out += 1
+        self.schedule.n_out += 1
         runio.write_slug_csv(self.out / "slug.csv", self.rows)
+
+    def _write_due_outputs(self, sim, dt, limiter):
+        if self.schedule.output_due(sim.t):
+            self._record(dt)
+        if self.schedule.field_output_due(sim.t):
+            self._write_fields()
+
+    def _checkpoint(self, sim, dt, limiter):
+        self._write_series()
+        self._save_checkpoint()
+
+    def _apply_events(self, bar):
+        for ev in self.sim.forcing.apply_due(self.sim.t, TIME_TOL):
+            if bar:
+                self.stream.write(f"\nevent at t = {ev['time_s']} s: {ev['set']}\n")
 
     # ------------------------------------------------------------------------------------------
     def run(self, resume=False):
-        case, sim = self.case, self.sim
-        d_out, d_field, t_end = _stop_times(case)
-        ckpt_every = case["dlm"]["checkpoint_every_steps"]
-        # the thesis's soft repulsion lets fast spheres overlap a little (it can absorb a relative
-        # speed of ~13 cm/s between two R = 0.1 cm spheres); such overlaps are counted and reported,
-        # an overlap of half a radius is a runaway
-        overlap_limit = 0.5 * float(sim.R.min()) if len(sim.R) else math.inf
+        sim, schedule = self.sim, self.schedule
         self.out.mkdir(parents=True, exist_ok=True)
         self.t_wall0 = time.perf_counter()
         if resume:
             self._load_checkpoint()
-            self.pvd_fluid = output.PvdCollection(self.out / "fluid.pvd", resume_time=sim.t)
-            self.pvd_particles = output.PvdCollection(self.out / "particles.pvd", resume_time=sim.t)
+            self.pvd_fluid = vtk.PvdCollection(self.out / "fluid.pvd", resume_time=sim.t)
+            self.pvd_particles = vtk.PvdCollection(self.out / "particles.pvd", resume_time=sim.t)
         else:
-            self.pvd_fluid = output.PvdCollection(self.out / "fluid.pvd")
-            self.pvd_particles = output.PvdCollection(self.out / "particles.pvd")
+            self.pvd_fluid = vtk.PvdCollection(self.out / "fluid.pvd")
+            self.pvd_particles = vtk.PvdCollection(self.out / "particles.pvd")
             sim.forcing.apply_due(0.0, TIME_TOL)
             self._record(0.0)
             self._write_fields()
         steps0 = sim.step_count
-        bar = output.ProgressReporter(t_end, stream=self.stream) if self.progress else None
+        bar = ProgressReporter(schedule.t_end, stream=self.stream) if self.progress else None
         try:
-            while sim.t < t_end - TIME_TOL:
-                for ev in sim.forcing.apply_due(sim.t, TIME_TOL):
-                    if bar:
-                        self.stream.write(f"\nevent at t = {ev['time_s']} s: {ev['set']}\n")
+            while sim.t < schedule.t_end - TIME_TOL:
+                self._apply_events(bar)
                 dt, limiter = sim.time_step_limit()
-                if dt < case["dlm"]["dt_min_s"]:
-                    raise SimulationError(
-                        f"CFL violation at step {sim.step_count}, t = {sim.t:.6g} s: dt = {dt:.3g} s "
-                        f"< dlm.dt_min_s = {case['dlm']['dt_min_s']} s")
-                t_out = self.n_out * d_out
-                t_field = self.n_field * d_field
-                stop = min(t_out, t_field, sim.forcing.next_event_time(), t_end)
-                if sim.t + dt >= stop - TIME_TOL:
-                    dt, limiter = stop - sim.t, "clipped"
-                elif sim.t + 1.5 * dt > stop:
-                    dt, limiter = 0.5 * (stop - sim.t), "clipped"   # avoid a sliver step
-                at_out = abs(sim.t + dt - t_out) <= TIME_TOL
-                sim.step(dt, measure_div=at_out)
-                st = self.dt_stats
-                st["min"], st["max"], st["sum"] = min(st["min"], dt), max(st["max"], dt), st["sum"] + dt
-                st[limiter] += 1
-                if not math.isfinite(sim.last_max_div) or not np.all(np.isfinite(sim.U)):
-                    raise SimulationError(f"non-finite values at step {sim.step_count}, t = {sim.t:.6g} s")
-                gap = sim.min_gap()
-                if gap < 0.0:
-                    st["overlap_steps"] += 1
-                    st["deepest_overlap_cm"] = max(st["deepest_overlap_cm"], -gap)
-                if gap < -overlap_limit:
-                    raise SimulationError(
-                        f"runaway overlap at step {sim.step_count}, t = {sim.t:.6g} s: smallest gap "
-                        f"{gap:.3g} cm < -{overlap_limit:.3g} cm (half the smallest radius)")
-                if at_out:
-                    self._record(dt)
-                if abs(sim.t - t_field) <= TIME_TOL:
-                    self._write_fields()
-                if sim.step_count % ckpt_every == 0:
-                    self._write_series()
-                    self._save_checkpoint()
+                for cb in self.callbacks:
+                    if cb.due(sim.step_count):
+                        cb.before_step(sim, dt)
+                dt, limiter = schedule.clip(sim.t, dt, limiter, sim.forcing.next_event_time())
+                sim.step(dt, measure_div=schedule.output_due(sim.t + dt))
+                for cb in self.callbacks:
+                    if cb.due(sim.step_count):
+                        cb.after_step(sim, dt, limiter)
                 if bar:
                     bar.update(sim.step_count, sim.t, dt)
         except SimulationError:

@@ -109,6 +109,7 @@ class Simulation:
         self.timers = dict.fromkeys(SUBSTEPS, 0.0)
         self.last_max_div = 0.0
         self.fluid_umax = 0.0
+        self._gap_key, self._gap = None, math.inf
 
     # ------------------------------------------------------------------------------------------
     def particle_masses(self):
@@ -210,7 +211,12 @@ class Simulation:
         return float(self.u[a].sum() * self.grid.h ** 3 / self.grid.size[a])
 
     def min_gap(self):
-        return float(self.collisions.min_gap(self.X, self.R)) if len(self.X) else math.inf
+        """Smallest surface gap [cm] (pairs and walls); computed once per step and position array."""
+        key = (self.step_count, self.X)
+        if self._gap_key is None or self._gap_key[0] != key[0] or self._gap_key[1] is not key[1]:
+            self._gap = float(self.collisions.min_gap(self.X, self.R)) if len(self.X) else math.inf
+            self._gap_key = key
+        return self._gap
 
     def slug_row(self, dt, max_div):
         com, vel, om = runio.slug_metrics(self.X, self.U, self.W)

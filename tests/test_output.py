@@ -1,4 +1,4 @@
-"""dlm.output: ParaView files decode back to what was written, .pvd ordering and resume truncation,
+"""dlm.io (vtk, checkpoint, progress): ParaView files decode back to what was written, .pvd ordering and resume truncation,
 bitwise checkpoint round trip and atomicity, progress line fields and throttling.
 
 The VTK files are read back by a small reader written here from the VTK XML format description
@@ -16,8 +16,9 @@ import numpy as np
 import pytest
 
 from dlm.grid import Grid
-from dlm.output import (PvdCollection, ProgressReporter, load_checkpoint, save_checkpoint,
-                        write_fluid_vtr, write_particles_vtp)
+from dlm.io.checkpoint import load_checkpoint, save_checkpoint
+from dlm.io.progress import ProgressReporter
+from dlm.io.vtk import PvdCollection, write_fluid_vtr, write_particles_vtp
 
 VTK_DTYPES = {"Float32": "<f4", "Float64": "<f8", "Int32": "<i4", "Int64": "<i8", "UInt8": "u1"}
 

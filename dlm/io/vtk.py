@@ -1,13 +1,10 @@
-"""Run outputs of the DLM/FD solver: ParaView files, checkpoints and the progress line.
+"""ParaView output of the DLM/FD solver.
 
 * ``write_fluid_vtr``      VTK XML RectilinearGrid (.vtr): cell-centred velocity, pressure, indicator.
 * ``write_particles_vtp``  VTK XML PolyData (.vtp): one point per sphere, wrapped into the box for display,
                            with the unwrapped centre, radius, velocity, angular velocity and id as point data.
 * ``PvdCollection``        a ParaView .pvd time series, rewritten atomically on every change; reopening with
                            ``resume_time`` keeps the entries with time <= resume_time.
-* ``save_checkpoint`` / ``load_checkpoint``  a nested dict of arrays and JSON-able values <-> one .npz file,
-                           bitwise round trip, written atomically.
-* ``ProgressReporter``     a throttled one-line progress report on stderr.
 
 VTK data arrays are written inline as base64 ("binary" format; the file stays valid XML) with a UInt64 header,
 little-endian, optionally zlib-compressed in blocks (VTK's vtkZLibDataCompressor layout).  VTK orders points and
@@ -17,14 +14,8 @@ Per-particle states for analysis go through ``slugflow.runio.write_particles``, 
 from __future__ import annotations
 
 import base64
-import io
-import json
-import math
-import sys
-import time
 import xml.etree.ElementTree as ET
 import zlib
-from collections import deque
 from pathlib import Path
 
 import numpy as np
@@ -245,164 +236,3 @@ class PvdCollection:
             ET.SubElement(coll, "DataSet", timestep=repr(t), group="", part=str(part), file=f)
         ET.indent(root)
         _write_xml(self.path, root)
-
-
-# ----------------------------------------------------------------------------------------------
-# Checkpoints
-# ----------------------------------------------------------------------------------------------
-_CKPT_FORMAT = "slugflow-checkpoint-1"
-_META = "__meta__"
-_MARKERS = ("__ndarray__", "__npscalar__", "__tuple__")
-
-
-def save_checkpoint(path, state: dict):
-    """Write ``state`` (nested dicts/lists/tuples of numpy arrays, numpy scalars and JSON-able values,
-    str dict keys) to one .npz file atomically (temporary file + os.replace): a failed write leaves the
-    previous file untouched.  ``load_checkpoint`` returns an equal structure, arrays bitwise identical with
-    their dtypes and shapes, numpy scalars as numpy scalars, floats exact (JSON writes repr()).
-    """
-    if not isinstance(state, dict):
-        raise TypeError(f"save_checkpoint: state must be a dict, got {type(state).__name__}")
-    arrays = {}
-
-    def encode(obj, where):
-        if isinstance(obj, np.ndarray):
-            if obj.dtype.hasobject:
-                raise TypeError(f"save_checkpoint: '{where}' is an object array")
-            key = f"a{len(arrays)}"
-            arrays[key] = obj
-            return {"__ndarray__": key}
-        if isinstance(obj, np.generic):
-            key = f"a{len(arrays)}"
-            arrays[key] = np.asarray(obj)
-            return {"__npscalar__": key}
-        if isinstance(obj, dict):
-            out = {}
-            for k, v in obj.items():
-                if not isinstance(k, str) or k in _MARKERS:
-                    raise TypeError(f"save_checkpoint: key {k!r} in '{where}' must be a str and not a marker")
-                out[k] = encode(v, f"{where}.{k}")
-            return out
-        if isinstance(obj, tuple):
-            return {"__tuple__": [encode(v, f"{where}[{i}]") for i, v in enumerate(obj)]}
-        if isinstance(obj, list):
-            return [encode(v, f"{where}[{i}]") for i, v in enumerate(obj)]
-        if obj is None or isinstance(obj, (bool, int, float, str)):
-            return obj
-        raise TypeError(f"save_checkpoint: '{where}' has unsupported type {type(obj).__name__}")
-
-    meta = {"format": _CKPT_FORMAT, "state": encode(state, "state")}
-    arrays[_META] = np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8)
-    buf = io.BytesIO()
-    np.savez(buf, **arrays)
-    atomic_write_bytes(path, buf.getvalue())
-
-
-def load_checkpoint(path) -> dict:
-    """Read a file written by ``save_checkpoint``."""
-    with np.load(path, allow_pickle=False) as z:
-        if _META not in z.files:
-            raise ValueError(f"checkpoint '{path}': not a slugflow checkpoint (no {_META})")
-        meta = json.loads(z[_META].tobytes().decode())
-        if meta.get("format") != _CKPT_FORMAT:
-            raise ValueError(f"checkpoint '{path}': format {meta.get('format')!r}, expected {_CKPT_FORMAT!r}")
-        arrays = {k: z[k] for k in z.files if k != _META}
-
-    def decode(obj):
-        if isinstance(obj, dict):
-            if "__ndarray__" in obj and len(obj) == 1:
-                return arrays[obj["__ndarray__"]]
-            if "__npscalar__" in obj and len(obj) == 1:
-                return arrays[obj["__npscalar__"]][()]
-            if "__tuple__" in obj and len(obj) == 1:
-                return tuple(decode(v) for v in obj["__tuple__"])
-            return {k: decode(v) for k, v in obj.items()}
-        if isinstance(obj, list):
-            return [decode(v) for v in obj]
-        return obj
-
-    return decode(meta["state"])
-
-
-# ----------------------------------------------------------------------------------------------
-# Progress
-# ----------------------------------------------------------------------------------------------
-def _fmt_duration(s):
-    if not math.isfinite(s):
-        return "--:--:--"
-    s = int(round(max(s, 0.0)))
-    return f"{s // 3600}:{s % 3600 // 60:02d}:{s % 60:02d}"
-
-
-class ProgressReporter:
-    """One-line progress on ``stream`` (stderr by default):
-
-        t = 0.1234 / 0.5 s (24.7%) | dt 1.25e-05 s | 41.3 ms/step | ETA 0:12:31 | step 9876
-
-    ms/step and the ETA come from the last ``window`` calls (moving average; the ETA uses simulated time
-    per wall second, so it follows dt).  On a TTY the line is redrawn in place at most every
-    ``tty_interval`` s; otherwise plain lines at most every ``log_interval`` s.  ``update`` always prints
-    when ``force=True`` or t has reached t_end; ``close()`` prints the last state if it was not shown and
-    ends the line.  ``clock`` is injectable for tests.
-    """
-
-    def __init__(self, t_end, stream=None, *, window=50, tty_interval=0.5, log_interval=5.0,
-                 clock=time.monotonic, prefix=""):
-        self.t_end = float(t_end)
-        self.stream = stream if stream is not None else sys.stderr
-        try:
-            self.tty = bool(self.stream.isatty())
-        except (AttributeError, ValueError):
-            self.tty = False
-        self.interval = tty_interval if self.tty else log_interval
-        self.clock = clock
-        self.prefix = prefix
-        self.history = deque(maxlen=max(2, int(window)))   # (wall, step, t)
-        self.last_print = -math.inf
-        self.pending = None                                  # last state not yet shown
-        self._width = 0
-
-    def stats(self):
-        """(ms per step, simulated seconds per wall second) over the window; NaN until two calls."""
-        if len(self.history) < 2:
-            return math.nan, math.nan
-        (w0, s0, t0), (w1, s1, t1) = self.history[0], self.history[-1]
-        dw = w1 - w0
-        ms = 1e3 * dw / (s1 - s0) if s1 > s0 else math.nan
-        rate = (t1 - t0) / dw if dw > 0 else math.nan
-        return ms, rate
-
-    def format(self, step, t, dt):
-        ms, rate = self.stats()
-        remaining = max(self.t_end - t, 0.0)
-        eta = remaining / rate if rate > 0 else (0.0 if remaining == 0 else math.nan)
-        pct = 100.0 * t / self.t_end if self.t_end > 0 else 100.0
-        ms_txt = f"{ms:.1f}" if math.isfinite(ms) else "--"
-        return (f"{self.prefix}t = {t:.6g} / {self.t_end:.6g} s ({pct:.1f}%) | dt {dt:.3g} s | "
-                f"{ms_txt} ms/step | ETA {_fmt_duration(eta)} | step {step}")
-
-    def update(self, step, t, dt, force=False):
-        now = self.clock()
-        self.history.append((now, int(step), float(t)))
-        self.pending = (int(step), float(t), float(dt))
-        if force or t >= self.t_end or now - self.last_print >= self.interval:
-            self._emit(now)
-
-    def close(self):
-        if self.pending is not None:
-            self._emit(self.clock())
-        if self.tty and self._width:
-            self.stream.write("\n")
-            self.stream.flush()
-        self._width = 0
-
-    def _emit(self, now):
-        line = self.format(*self.pending)
-        if self.tty:
-            self.stream.write("\r" + line.ljust(self._width))
-            self._width = len(line)
-        else:
-            self.stream.write(line + "\n")
-        self.stream.flush()
-        self.last_print = now
-        self.pending = None

@@ -1,0 +1,1 @@
+"""Run files of the DLM/FD solver: ParaView output (vtk), checkpoints, the progress line."""
