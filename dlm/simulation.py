@@ -35,13 +35,13 @@ from slugflow import runio
 from slugflow.case import flow_axis, particle_positions
 
 from . import operators as ops
-from .collisions import make_collision_model, predict, update_positions
 from .constraint import RigidBodyConstraint
-from .contact_hertz import HertzContact, predict_hertz
 from .events import Forcing
 from .fastsolve import HelmholtzSolver, PoissonSolver
 from .geometry import indicator_field, sphere_volume
 from .grid import Grid
+from .parts import contact_parameters
+from .particles import make_contact_model
 
 SUBSTEPS = ("advection", "viscous", "projection", "predictor", "constraint", "positions")
 
@@ -97,10 +97,10 @@ class Simulation:
         self.U = self.U_set.copy() if motion != "free" else np.zeros((n_p, 3))
         self.W = np.zeros((n_p, 3))
         self.impulse = np.zeros((n_p, 3))
-        self.collisions = make_collision_model(case, g.h)
+        self.contact = make_contact_model(case["dlm"]["collision"]["model"], case["domain"]["size_cm"],
+                                          g.walls, g.h, contact_parameters(case))
         self.K = case["dlm"]["collision"]["substeps"]
         self.position_update = case["dlm"]["collision"]["position_update"]
-        self.hertz = isinstance(self.collisions, HertzContact)
         self.constraint = RigidBodyConstraint(g, self.R, case["dlm"]["indicator_width_h"],
                                               memory=case["dlm"]["multiplier_memory"],
                                               offset_h=case["dlm"]["footprint_offset_h"])
@@ -115,11 +115,10 @@ class Simulation:
     def particle_masses(self):
         V = sphere_volume(self.R)
         rho_p = self.forcing.particle_density
-        m_e = (rho_p - self.rho_l) * V
+        m_excess = (rho_p - self.rho_l) * V
         # collisions act through the excess mass (eq. 29); for rho_p <= rho_L (verification only)
         # fall back to the full mass so the sub-steps stay finite
-        m_pred = np.where(m_e > 0, m_e, rho_p * V)
-        return rho_p, m_pred
+        return rho_p, np.where(m_excess > 0, m_excess, rho_p * V)
 
     def time_step_limit(self):
         """(dt, limiter): the CFL limit on fluid and particle speeds, capped by dt_max."""
@@ -172,26 +171,18 @@ class Simulation:
         t3 = tm()
         # 4.-6. particles
         if len(self.X):
-            rho_p, m_pred = self.particle_masses()
+            rho_p, m_excess = self.particle_masses()
             grav = f.gravity
-            if self.hertz:
-                # damped Hertz contacts with friction: sub-steps must resolve the contact time
-                v_max = 2.0 * float(np.max(np.abs(self.U))) + 1.0
-                tau = self.collisions.max_substep(self.R, m_pred, v_max, float(np.linalg.norm(grav)))
-                K = max(self.K, int(math.ceil(dt / tau)))
-                U_half, X_half, W_half = predict_hertz(self.collisions, self.X, self.U, self.W, self.R,
-                                                       grav, m_pred, dt, K, self.free)
-            else:
-                U_half, X_half = predict(self.collisions, self.X, self.U, self.R, grav, m_pred, dt,
-                                         self.K, self.free)
-                W_half = self.W
+            K = self.contact.substeps_needed(dt, self.K, self.R, m_excess, self.U, grav)
+            U_half, X_half, W_half = self.contact.predict(self.X, self.U, self.W, self.R, grav,
+                                                          m_excess, dt, K, self.free)
             t4 = tm()
             U_new, W_new, self.impulse = self.constraint.apply(
                 u, X_half, U_half, W_half, rho_p, self.rho_l, self.free, self.U_set, dt)
             t5 = tm()
             if self.position_update == "thesis":
-                X_new = update_positions(self.collisions, self.X, self.U, U_new, self.R, m_pred, dt,
-                                         self.K, self.free)
+                X_new = self.contact.thesis_positions(self.X, self.U, U_new, self.R, m_excess, dt,
+                                                      self.K, self.free)
             else:
                 X_new = self.X + 0.5 * dt * (self.U + U_new)
             X_new[~self.free] = self.X[~self.free] + dt * self.U_set[~self.free]
@@ -214,7 +205,7 @@ class Simulation:
         """Smallest surface gap [cm] (pairs and walls); computed once per step and position array."""
         key = (self.step_count, self.X)
         if self._gap_key is None or self._gap_key[0] != key[0] or self._gap_key[1] is not key[1]:
-            self._gap = float(self.collisions.min_gap(self.X, self.R)) if len(self.X) else math.inf
+            self._gap = float(self.contact.min_gap(self.X, self.R)) if len(self.X) else math.inf
             self._gap_key = key
         return self._gap
 

@@ -1,4 +1,4 @@
-"""Thesis repulsion (eqs 12-13) and its sub-stepping (eqs 29, 31): dlm/collisions.py.
+"""Thesis repulsion (eqs 12-13) and its sub-stepping (eqs 29, 31): dlm/particles/repulsion.py, base.py.
 
 Truths used: hand-computed forces; an independent O(N^2 x images) numpy evaluation of eqs 12-13;
 Newton's third law; the closed-form equilibrium gap of eq. 13 against the buoyant weight;
@@ -13,8 +13,17 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from dlm.collisions import (NoCollisions, ThesisRepulsion, make_collision_model, predict,
-                            update_positions)
+from dlm.particles import NoContact, ThesisRepulsion, make_contact_model
+
+
+def predict(model, X, U, R, g, m, dt, K, free):
+    """Eq. 29 sub-steps without rotation: (U_half, X_half)."""
+    U_half, X_half, _ = model.predict(X, U, np.zeros(np.shape(U)), R, g, m, dt, K, free)
+    return U_half, X_half
+
+
+def update_positions(model, X, U_n, U_np1, R, m, dt, K, free):
+    return model.thesis_positions(X, U_n, U_np1, R, m, dt, K, free)
 
 H = 0.025                    # thesis grid (case A), cm
 RNG = 1.5 * H                # force range rho = 1.5 h
@@ -264,10 +273,10 @@ def test_substeps_exact_without_forces():
     X0, U0 = rng.uniform(0, 1, (5, 3)), rng.normal(0, 10, (5, 3))
     R, m, free = np.full(5, 0.1), np.full(5, 1e-4), np.ones(5, bool)
     g, dt = np.array([-981.0, 5.0, 0.0]), 1e-3
-    Uh, Xh = predict(NoCollisions(), X0, U0, R, g, m, dt, 7, free)
+    Uh, Xh = predict(NoContact(), X0, U0, R, g, m, dt, 7, free)
     assert np.allclose(Uh, U0 + g * dt, rtol=0, atol=1e-12)
     assert np.allclose(Xh, X0 + U0 * dt + 0.5 * g * dt ** 2, rtol=0, atol=1e-14)
-    Xn = update_positions(NoCollisions(), X0, U0, Uh, R, m, dt, 7, free)
+    Xn = update_positions(NoContact(), X0, U0, Uh, R, m, dt, 7, free)
     assert np.allclose(Xn, X0 + 0.5 * (U0 + Uh) * dt, rtol=0, atol=1e-14)
 
 
@@ -308,7 +317,7 @@ def test_non_free_particles_keep_state_but_push():
 
 def test_min_gap_cases():
     box, walls = [1.0, 1.0, 1.0], [True, False, False]
-    model, none = thesis(box, walls), NoCollisions(box, walls)
+    model, none = thesis(box, walls), NoContact(box, walls)
     R = np.full(2, R0)
     # pair gap 0.05, wall gap 0.03
     X = np.array([[0.13, 0.5, 0.2], [0.5, 0.5, 0.45]])
@@ -321,7 +330,7 @@ def test_min_gap_cases():
     per = thesis([4.0, 4.0, 4.0], [False] * 3)
     X = np.array([[1.0, 1.0, 1.0], [1.0, 1.0, 1.7]])
     assert per.min_gap(X, R) == pytest.approx(0.5, abs=1e-14)
-    assert NoCollisions([4.0] * 3, [False] * 3).min_gap(X, R) == pytest.approx(0.5, abs=1e-14)
+    assert NoContact([4.0] * 3, [False] * 3).min_gap(X, R) == pytest.approx(0.5, abs=1e-14)
     # pair beyond the neighbour cells (capped layout, 1 x 1 x 22 cells): the all-pairs search
     far = thesis([1.0, 1.0, 20.0], [True, True, False])
     X = np.array([[0.5, 0.5, 1.0], [0.5, 0.5, 4.0]])
@@ -336,20 +345,20 @@ def test_min_gap_cases():
     # nothing at all
     assert per.min_gap(np.zeros((0, 3)), np.zeros(0)) == math.inf
     assert per.min_gap(np.array([[1.0, 1.0, 1.0]]), np.array([R0])) == pytest.approx(3.8)
-    assert NoCollisions().min_gap(X, R) == math.inf
+    assert NoContact().min_gap(X, R) == math.inf
     assert np.all(none.forces(X, R) == 0.0)
 
 
-def test_make_collision_model_from_case():
-    case = {"domain": {"size_cm": [1.8, 0.8, 3.6], "boundaries": ["wall", "periodic", "periodic"]},
-            "dlm": {"collision": {"model": "thesis", "range_h": 1.5, "eps_w": 1e-5, "eps_p": 2e-5,
-                                  "substeps": 20}}}
-    m = make_collision_model(case, 0.025)
+def test_make_contact_model_by_name():
+    box, walls = [1.8, 0.8, 3.6], [True, False, False]
+    params = {"range_h": 1.5, "eps_w": 1e-5, "eps_p": 2e-5, "substeps": 20}
+    m = make_contact_model("thesis", box, walls, 0.025, params)
     assert isinstance(m, ThesisRepulsion)
     assert m.range_cm == pytest.approx(0.0375) and m.eps_p == 2e-5 and m.eps_w == 1e-5
     assert list(m.geometry.walls) == [True, False, False]
-    case["dlm"]["collision"]["model"] = "none"
-    assert isinstance(make_collision_model(case, 0.025), NoCollisions)
+    assert isinstance(make_contact_model("none", box, walls, 0.025, params), NoContact)
+    with pytest.raises(ValueError, match="dlm.collision.model' = 'soft'"):
+        make_contact_model("soft", box, walls, 0.025, params)
 
 
 def test_bad_input_errors():
@@ -359,12 +368,12 @@ def test_bad_input_errors():
         ThesisRepulsion([1, -1, 1], [True] * 3, RNG, EPS_P, EPS_W)
     X, U, R = np.full((1, 3), 0.5), np.zeros((1, 3)), np.full(1, R0)
     with pytest.raises(ValueError, match=r"m_excess\[0\]"):
-        predict(NoCollisions(), X, U, R, [0, 0, 0], [0.0], 1e-3, 20, [True])
+        predict(NoContact(), X, U, R, [0, 0, 0], [0.0], 1e-3, 20, [True])
     with pytest.raises(ValueError, match=r"m_excess\[1\]"):       # checked in the kernel
         predict(thesis([1, 1, 1], [True] * 3), np.vstack([X, X + 0.3]), np.zeros((2, 3)),
                 np.full(2, R0), [0, 0, 0], [1e-4, -1e-4], 1e-3, 20, [True, True])
     with pytest.raises(ValueError, match="K"):
-        predict(NoCollisions(), X, U, R, [0, 0, 0], [1e-4], 1e-3, 0, [True])
+        predict(NoContact(), X, U, R, [0, 0, 0], [1e-4], 1e-3, 0, [True])
 
 
 # ---------------------------------------------------------------------------------------------

@@ -1,4 +1,4 @@
-"""Matched-contact model (dlm/contact_hertz.py): Hertz + restitution damping + Coulomb friction.
+"""Matched-contact model (dlm/particles/hertz.py): Hertz + restitution damping + Coulomb friction.
 
 Truths: the set coefficient of restitution (the model's damping is built to give it); momentum
 conservation (Newton's third law); Hertz's elastic contact duration (Johnson 1985, ch. 11);
@@ -19,8 +19,12 @@ import subprocess
 import numpy as np
 import pytest
 
-from dlm.collisions import ThesisRepulsion
-from dlm.contact_hertz import HertzContact, damping_factor, make_hertz_model, predict_hertz
+from dlm.particles import HertzContact, ThesisRepulsion
+from dlm.particles.hertz import damping_factor
+
+
+def predict_hertz(model, X, U, W, R, g, m, dt, K, free):
+    return model.predict(X, U, W, R, g, m, dt, K, free)
 
 E_YOUNG = 5.0e7          # dyn/cm^2 (case-file default)
 NU = 0.3
@@ -208,7 +212,7 @@ def test_in_a_liquid_the_contact_stops_the_rigid_mass():
     Xf = np.array([[1.0, 1.0, 1.0]])
     U3, _, _ = predict_hertz(liquid, Xf, U, np.zeros((1, 3)), R, [-G, 0, 0], np.array([m_e]), 1e-3, 10, free)
     assert U3[0] == pytest.approx(U[0] + np.array([-G * 1e-3, 0, 0]), abs=1e-9)
-    # rho_p = rho_f leaves no excess momentum to carry the impulse: refused (_check_step)
+    # rho_p = rho_f leaves no excess momentum to carry the impulse: refused (check_step)
     with pytest.raises(ValueError, match="m_excess"):
         predict_hertz(liquid, X, U, np.zeros((1, 3)), R, [0, 0, 0], np.array([0.0]), 3 * tc, 60, free)
 
@@ -360,15 +364,22 @@ def test_damping_factor_zero_when_elastic_and_bad_inputs():
         HertzContact(BOX, [True, False, False], -1.0, 0.3, 0.9, 0.3)
 
 
-def test_make_hertz_model_from_case():
-    case = {"domain": {"size_cm": [1.8, 0.8, 3.6], "boundaries": ["wall", "periodic", "periodic"]},
-            "contact": {"young_modulus_dyn_cm2": 5e7, "poisson_ratio": 0.3, "restitution": 0.9,
-                        "friction": 0.3},
-            "cfddem": {"young_modulus_softening": 0.1}, "fluid": {"density_g_cm3": 1.0}}
-    mdl = make_hertz_model(case)
+def test_hertz_model_from_case_parameters():
+    from slugflow.case import validate
+    from dlm.parts import contact_parameters
+    case = validate({"name": "t", "domain": {"size_cm": [1.8, 0.8, 3.6]},
+                     "fluid": {"density_g_cm3": 1.0, "viscosity_P": 1.0},
+                     "particles": {"arrangement": {"type": "none"}},
+                     "contact": {"young_modulus_dyn_cm2": 5e7, "poisson_ratio": 0.3, "restitution": 0.9,
+                                 "friction": 0.3},
+                     "cfddem": {"young_modulus_softening": 0.1}, "run": {"end_time_s": 0.1}})
+    params = contact_parameters(case)
+    mdl = HertzContact.from_parameters(case["domain"]["size_cm"], [True, False, False], 0.025, params)
     assert mdl.young == pytest.approx(5e6) and mdl.fluid_density == 1.0
     assert list(mdl.geometry.walls) == [True, False, False]
-    assert make_hertz_model(case, softening=1.0).young == pytest.approx(5e7)
+    params["young_modulus_softening"] = 1.0
+    assert HertzContact.from_parameters([1.8, 0.8, 3.6], [True, False, False], 0.025,
+                                        params).young == pytest.approx(5e7)
 
 
 # ---------------------------------------------------------------------------------------------
