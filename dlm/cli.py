@@ -11,7 +11,7 @@ from slugflow.case import CaseError, load_case, reynolds_particle, reynolds_thes
 def _load(path, overrides):
     """Case + grid checks that need the solver (h divides the box); raises CaseError."""
     case = load_case(path, overrides)
-    from .grid import Grid
+    from .fluid.grid import Grid
     try:
         grid = Grid.from_case(case)
     except ValueError as exc:

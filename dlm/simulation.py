@@ -34,12 +34,12 @@ import numpy as np
 from slugflow import runio
 from slugflow.case import flow_axis, particle_positions
 
-from . import operators as ops
 from .constraint import RigidBodyConstraint
 from .events import Forcing
-from .fastsolve import HelmholtzSolver, PoissonSolver
+from .fluid import operators as ops
+from .fluid.fastsolve import HelmholtzSolver, PoissonSolver
+from .fluid.grid import Grid
 from .geometry import indicator_field, sphere_volume
-from .grid import Grid
 from .parts import contact_parameters
 from .particles import make_contact_model
 

@@ -9,9 +9,10 @@ import pytest
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from dlm.fastsolve import HelmholtzSolver, PoissonSolver
-from dlm.grid import Grid
-from dlm.operators import divergence, laplacian_padded, pad_velocity, padded_shape, subtract_gradient
+from dlm.fluid.fastsolve import HelmholtzSolver, PoissonSolver
+from dlm.fluid.grid import Grid
+from dlm.fluid.operators import divergence, subtract_gradient
+from reference_kernels import laplacian_padded, pad_velocity, padded_shape
 
 COMBOS = list(itertools.product([False, True], repeat=3))
 N = (6, 5, 7)      # odd and even sizes: catches rfft length and DST-I index slips

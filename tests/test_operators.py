@@ -3,8 +3,9 @@ in each of the three planes so that every component and offset is exercised: sec
 import numpy as np
 import pytest
 
-from dlm.grid import Grid
-from dlm.operators import advect_and_update, advect_update_planes, pad_velocity, padded_shape
+from dlm.fluid.grid import Grid
+from dlm.fluid.operators import advect_update_planes
+from reference_kernels import advect_and_update, pad_velocity, padded_shape
 
 
 def taylor_green(grid, plane):

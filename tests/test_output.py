@@ -15,7 +15,7 @@ import zlib
 import numpy as np
 import pytest
 
-from dlm.grid import Grid
+from dlm.fluid.grid import Grid
 from dlm.io.checkpoint import load_checkpoint, save_checkpoint
 from dlm.io.progress import ProgressReporter
 from dlm.io.vtk import PvdCollection, write_fluid_vtr, write_particles_vtp

@@ -48,10 +48,6 @@ class Grid:
     def ncells(self):
         return int(np.prod(self.n))
 
-    @property
-    def cell_volume(self):
-        return self.h ** 3
-
     def centres(self, axis):
         """1-D coordinates of cell centres along an axis."""
         return (np.arange(self.n[axis]) + 0.5) * self.h
