@@ -5,21 +5,19 @@ import copy
 
 import numpy as np
 
+from slugflow.case import event_values
+
+
+def _value(v):
+    return np.array(v, float) if isinstance(v, list) else float(v)
+
 
 class Forcing:
-    """Current values of the quantities an event may change (case-file units, CGS)."""
-
-    KEYS = ("forcing.gravity_cm_s2", "forcing.mean_pressure_gradient_dyn_cm3",
-            "fluid.viscosity_P", "particles.density_g_cm3")
+    """Current values of the quantities an event may change (slugflow/case.py EVENT_KEYS; case-file
+    units, CGS)."""
 
     def __init__(self, case):
-        self.values = {
-            "forcing.gravity_cm_s2": np.array(case["forcing"]["gravity_cm_s2"], float),
-            "forcing.mean_pressure_gradient_dyn_cm3":
-                np.array(case["forcing"]["mean_pressure_gradient_dyn_cm3"], float),
-            "fluid.viscosity_P": float(case["fluid"]["viscosity_P"]),
-            "particles.density_g_cm3": float(case["particles"]["density_g_cm3"]),
-        }
+        self.values = {key: _value(v) for key, v in event_values(case).items()}
         self.events = copy.deepcopy(case["events"])
         self.next_event = 0
 
@@ -50,7 +48,7 @@ class Forcing:
         while self.next_event < len(self.events) and self.events[self.next_event]["time_s"] <= t + tol:
             ev = self.events[self.next_event]
             for key, v in ev["set"].items():
-                self.values[key] = np.array(v, float) if isinstance(v, list) else float(v)
+                self.values[key] = _value(v)
             applied.append(ev)
             self.next_event += 1
         return applied
@@ -62,5 +60,5 @@ class Forcing:
 
     def restore(self, state):
         for k, v in state["values"].items():
-            self.values[k] = np.array(v, float) if isinstance(v, list) else float(v)
+            self.values[k] = _value(v)
         self.next_event = int(state["next_event"])

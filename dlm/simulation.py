@@ -35,7 +35,7 @@ from slugflow import runio
 from slugflow.case import flow_axis, particle_positions
 
 from .constraint import RigidBodyConstraint
-from .events import Forcing
+from .forcing import Forcing
 from .fluid import operators as ops
 from .fluid.fastsolve import HelmholtzSolver, PoissonSolver
 from .fluid.grid import Grid

@@ -159,6 +159,15 @@ EVENT_KEYS = {
 AXES = "xyz"
 
 
+def event_values(case) -> dict:
+    """{key: value} of the EVENT_KEYS at t = 0, in the case file's units (events then replace them)."""
+    out = {}
+    for key in EVENT_KEYS:
+        section, name = key.split(".")
+        out[key] = case[section][name]
+    return out
+
+
 def _fail(src, key, value, unit, why):
     u = f" {unit}" if unit and unit != "-" else ""
     raise CaseError(f"{src}: key '{key}' = {value!r}{u}: {why}")
