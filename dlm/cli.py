@@ -17,9 +17,6 @@ def _load(path, overrides):
     except ValueError as exc:
         raise CaseError(f"{Path(path).name}: {exc}")
     col = case["dlm"]["collision"]
-    if col["model"] == "hertz" and col["position_update"] == "thesis":
-        raise CaseError(f"{Path(path).name}: key 'dlm.collision.position_update' = 'thesis': eq. 31 "
-                        "belongs to the thesis repulsion; use trapezoid with model hertz")
     r = col["range_h"] * grid.h
     if case["particles"]["motion"] == "free" and case["particles"]["density_g_cm3"] <= \
             case["fluid"]["density_g_cm3"] and case["dlm"]["collision"]["model"] != "none":

@@ -70,7 +70,7 @@ class Runner:
         self.ckpt_path = self.out / "checkpoint.npz"
         # called in this order (dlm/callbacks.py); the guards raise SimulationError
         self.callbacks = [
-            MinimumTimeStep(case["dlm"]["dt_min_s"]),
+            MinimumTimeStep(self.sim.time_step.dt_min),
             TimeStepStatistics(self.dt_stats),
             FiniteValues(),
             OverlapStatistics(self.dt_stats),

@@ -28,6 +28,7 @@ import json
 import math
 import os
 import time
+from typing import NamedTuple
 
 import numpy as np
 
@@ -40,10 +41,18 @@ from .fluid import operators as ops
 from .fluid.fastsolve import HelmholtzSolver, PoissonSolver
 from .fluid.grid import Grid
 from .geometry import indicator_field, sphere_volume
-from .parts import contact_parameters
-from .particles import make_contact_model
+from .parts import Contact, Domain, TimeStepController
 
 SUBSTEPS = ("advection", "viscous", "projection", "predictor", "constraint", "positions")
+
+
+class Prediction(NamedTuple):
+    """The particle predictor's result (sub-step 4), for the constraint and the positions."""
+    rho_p: float            # particle density now (events may change it)
+    m_excess: np.ndarray    # the mass the contact sub-steps divide by (particle_masses)
+    U: np.ndarray           # U^{n+1/2}
+    X: np.ndarray           # X^{n+1/2}
+    W: np.ndarray           # W^{n+1/2}
 
 
 class SimulationError(RuntimeError):
@@ -59,8 +68,11 @@ def case_digest(case) -> str:
 class Simulation:
     def __init__(self, case, threads=None):
         self.case = case
+        self.domain = Domain.from_case(case)
         self.grid = Grid.from_case(case)
         g = self.grid
+        self.time_step = TimeStepController.from_case(case, g.h)
+        self.flow_axis = flow_axis(case)
         nthreads = threads if threads is not None else case["dlm"]["threads"]
         nthreads = nthreads or os.cpu_count() or 1
         try:
@@ -97,10 +109,7 @@ class Simulation:
         self.U = self.U_set.copy() if motion != "free" else np.zeros((n_p, 3))
         self.W = np.zeros((n_p, 3))
         self.impulse = np.zeros((n_p, 3))
-        self.contact = make_contact_model(case["dlm"]["collision"]["model"], case["domain"]["size_cm"],
-                                          g.walls, g.h, contact_parameters(case))
-        self.K = case["dlm"]["collision"]["substeps"]
-        self.position_update = case["dlm"]["collision"]["position_update"]
+        self.contact = Contact.from_case(case, self.domain, g.h)
         self.constraint = RigidBodyConstraint(g, self.R, case["dlm"]["indicator_width_h"],
                                               memory=case["dlm"]["multiplier_memory"],
                                               offset_h=case["dlm"]["footprint_offset_h"])
@@ -122,7 +131,6 @@ class Simulation:
 
     def time_step_limit(self):
         """(dt, limiter): the CFL limit on fluid and particle speeds, capped by dt_max."""
-        d = self.case["dlm"]
         # the projected field's max (kept from the last step) bounds the fluid; inside the particles
         # the velocity is U + w x r, bounded by |U| + |w| R
         umax = self.fluid_umax if self.step_count else ops.max_abs(self.u)
@@ -130,17 +138,37 @@ class Simulation:
             umax = max(umax, float(np.max(np.abs(self.U).max(1) + np.linalg.norm(self.W, axis=1) * self.R)))
         if not math.isfinite(umax):
             raise SimulationError(f"non-finite velocity at step {self.step_count}, t = {self.t:.6g} s")
-        dt_cfl = d["cfl"] * self.grid.h / umax if umax > 0 else math.inf
-        if dt_cfl < d["dt_max_s"]:
-            return dt_cfl, "cfl"
-        return d["dt_max_s"], "dt_max"
+        return self.time_step.limit(umax)
 
     def step(self, dt, measure_div=False):
-        """Advance by dt.  With measure_div, record max|div u| right after the projection."""
-        g, u, f = self.grid, self.u, self.forcing
+        """Advance by dt: the sub-steps 1-6 of the module docstring, each timed (SUBSTEPS).  With
+        measure_div, record max|div u| right after the projection."""
         tm = time.perf_counter
         t0 = tm()
-        # 1. advection (AB2, variable step) and the mean-pressure-gradient body force
+        self._advect(dt)
+        t1 = tm()
+        self._viscous(dt)
+        t2 = tm()
+        self._project(dt, measure_div)
+        t3 = tm()
+        if len(self.X):
+            half = self._move_particles(dt)
+            t4 = tm()
+            U_new, W_new = self._constrain(dt, half)
+            t5 = tm()
+            self._update_positions(dt, half, U_new, W_new)
+        else:
+            t4 = t5 = tm()
+        t6 = tm()
+        for name, a, b in zip(SUBSTEPS, (t0, t1, t2, t3, t4, t5), (t1, t2, t3, t4, t5, t6)):
+            self.timers[name] += b - a
+        self.t += dt
+        self.step_count += 1
+
+    def _advect(self, dt):
+        """1. advection (AB2, variable step), the mean-pressure-gradient body force and the
+        multipliers of the last constraint step ("memory")."""
+        g, u, f = self.grid, self.u, self.forcing
         if self.have_old:
             a_new, a_old = 1.0 + 0.5 * dt / self.dt_old, -0.5 * dt / self.dt_old
         else:
@@ -153,14 +181,18 @@ class Simulation:
         self.constraint.apply_memory(u, dt)
         self.N_adv, self.N_old = self.N_old, self.N_adv
         self.have_old, self.dt_old = True, dt
-        t1 = tm()
-        # 2. implicit viscous step
+
+    def _viscous(self, dt):
+        """2. implicit viscous step."""
+        u, f = self.u, self.forcing
         nu = f.viscosity / self.rho_l
         for c in range(3):
             self.helmholtz[c].solve(u[c], nu * dt, out=u[c])
-        t2 = tm()
-        # 3. projection: L phi = div u*, u -= grad phi, p = rho phi / dt (phi left in the solver's
-        # own array; p written by the gradient pass)
+
+    def _project(self, dt, measure_div):
+        """3. projection: L phi = div u*, u -= grad phi, p = rho phi / dt (phi left in the solver's
+        own array; p written by the gradient pass)."""
+        g, u = self.grid, self.u
         ops.divergence(u, self.walls, g.h, self.div)
         phi = self.poisson.solve_destroying(self.div)
         self.fluid_umax = ops.subtract_gradient(u, phi, self.walls, g.h, 1.0, self.p,
@@ -168,44 +200,45 @@ class Simulation:
         if measure_div:
             ops.divergence(u, self.walls, g.h, self.div)
             self.last_max_div = float(ops.max_abs(self.div))
-        t3 = tm()
-        # 4.-6. particles
-        if len(self.X):
-            rho_p, m_excess = self.particle_masses()
-            grav = f.gravity
-            K = self.contact.substeps_needed(dt, self.K, self.R, m_excess, self.U, grav)
-            U_half, X_half, W_half = self.contact.predict(self.X, self.U, self.W, self.R, grav,
-                                                          m_excess, dt, K, self.free)
-            t4 = tm()
-            U_new, W_new, self.impulse = self.constraint.apply(
-                u, X_half, U_half, W_half, rho_p, self.rho_l, self.free, self.U_set, dt)
-            t5 = tm()
-            if self.position_update == "thesis":
-                X_new = self.contact.thesis_positions(self.X, self.U, U_new, self.R, m_excess, dt,
-                                                      self.K, self.free)
-            else:
-                X_new = self.X + 0.5 * dt * (self.U + U_new)
-            X_new[~self.free] = self.X[~self.free] + dt * self.U_set[~self.free]
-            self.X, self.U, self.W = X_new, U_new, W_new
+
+    def _move_particles(self, dt):
+        """4. particle predictor with the contact sub-steps (eq. 29): U, X, W at n+1/2."""
+        f = self.forcing
+        rho_p, m_excess = self.particle_masses()
+        grav = f.gravity
+        K = self.contact.model.substeps_needed(dt, self.contact.substeps, self.R, m_excess, self.U,
+                                               grav)
+        U_half, X_half, W_half = self.contact.model.predict(self.X, self.U, self.W, self.R, grav,
+                                                            m_excess, dt, K, self.free)
+        return Prediction(rho_p, m_excess, U_half, X_half, W_half)
+
+    def _constrain(self, dt, half):
+        """5. rigid-body constraint at X^{n+1/2} (eq. 30): U^{n+1}, W^{n+1}, u inside the particles."""
+        U_new, W_new, self.impulse = self.constraint.apply(
+            self.u, half.X, half.U, half.W, half.rho_p, self.rho_l, self.free, self.U_set, dt)
+        return U_new, W_new
+
+    def _update_positions(self, dt, half, U_new, W_new):
+        """6. positions X^{n+1} (trapezoid, or the thesis's eq. 31)."""
+        if self.contact.position_update == "thesis":
+            X_new = self.contact.model.thesis_positions(self.X, self.U, U_new, self.R, half.m_excess,
+                                                        dt, self.contact.substeps, self.free)
         else:
-            t4 = t5 = tm()
-        t6 = tm()
-        for name, a, b in zip(SUBSTEPS, (t0, t1, t2, t3, t4, t5), (t1, t2, t3, t4, t5, t6)):
-            self.timers[name] += b - a
-        self.t += dt
-        self.step_count += 1
+            X_new = self.X + 0.5 * dt * (self.U + U_new)
+        X_new[~self.free] = self.X[~self.free] + dt * self.U_set[~self.free]
+        self.X, self.U, self.W = X_new, U_new, W_new
 
     # ------------------------------------------------------------------------------------------
     def fluid_flux(self):
         """Volume flux (cm^3/s) through a section normal to the flow axis."""
-        a = flow_axis(self.case)
+        a = self.flow_axis
         return float(self.u[a].sum() * self.grid.h ** 3 / self.grid.size[a])
 
     def min_gap(self):
         """Smallest surface gap [cm] (pairs and walls); computed once per step and position array."""
         key = (self.step_count, self.X)
         if self._gap_key is None or self._gap_key[0] != key[0] or self._gap_key[1] is not key[1]:
-            self._gap = float(self.contact.min_gap(self.X, self.R)) if len(self.X) else math.inf
+            self._gap = float(self.contact.model.min_gap(self.X, self.R)) if len(self.X) else math.inf
             self._gap_key = key
         return self._gap
 

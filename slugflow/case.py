@@ -322,7 +322,7 @@ def _check_particles(src, case):
     X = particle_positions(case)
     R = case["particles"]["radius_cm"]
     L = np.array(case["domain"]["size_cm"])
-    walls = [b == "wall" for b in case["domain"]["boundaries"]]
+    walls = wall_axes(case)
     for n, x in enumerate(X):
         for a in range(3):
             if walls[a] and not (R < x[a] < L[a] - R):
@@ -353,7 +353,15 @@ def validate(raw: dict, src="case") -> dict:
         _fail(src, "events", raw["events"], "", "expected a list")
     case["events"] = _validate_events(src, raw.get("events") or [], case)
     _check_particles(src, case)
+    _check_contact(src, case)
     return case
+
+
+def _check_contact(src, case):
+    col = case["dlm"]["collision"]
+    if col["model"] == "hertz" and col["position_update"] == "thesis":
+        _fail(src, "dlm.collision.position_update", "thesis", "",
+              "eq. 31 belongs to the thesis repulsion; use trapezoid with model hertz")
 
 
 def load_case(path, overrides=None) -> dict:
@@ -375,6 +383,11 @@ def load_case(path, overrides=None) -> dict:
 # ----------------------------------------------------------------------------------------------
 # Derived quantities
 # ----------------------------------------------------------------------------------------------
+def wall_axes(case) -> tuple:
+    """Per axis: True for walls at 0 and L, False for periodic."""
+    return tuple(b == "wall" for b in case["domain"]["boundaries"])
+
+
 def flow_axis(case) -> int:
     g = np.abs(case["forcing"]["mean_pressure_gradient_dyn_cm3"])
     return int(np.argmax(g))

@@ -15,6 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from slugflow.case import wall_axes
+
 
 @dataclass(frozen=True)
 class Grid:
@@ -33,8 +35,7 @@ class Grid:
                 raise ValueError(f"key 'dlm.h_cm' = {h} cm: does not divide domain.size_cm[{a}] = "
                                  f"{La} cm into a whole number (>= 4) of cells")
             n.append(int(round(m)))
-        walls = tuple(b == "wall" for b in case["domain"]["boundaries"])
-        return cls(tuple(n), h, walls)
+        return cls(tuple(n), h, wall_axes(case))
 
     @property
     def shape(self):
