@@ -176,7 +176,7 @@ def write_report(out, results, profile, readme, compare_csvs, claims_csv, figure
         else:
             md.append("The same comparison with dlm run with the CFD-DEM reference's contact law "
                       "(`dlm.collision.model: hertz`: Hertz normal force with LIGGGHTS's restitution damping "
-                      "and Coulomb friction, the `contact:` parameters of the case, dlm/contact_hertz.py), so "
+                      "and Coulomb friction, the `contact:` parameters of the case, dlm/particles/hertz.py), so "
                       "both methods share one contact law.\n")
             md.append(md_table(hz.drop(columns=["test", "ref"]).dropna(axis=1, how="all")) + "\n")
             md.append("Split of the dlm − cfddem difference in steady slug speed: *contact* = dlm with the "

@@ -11,7 +11,7 @@ weighted by the fluid mass there and by the particle's excess mass/inertia:
 over (U, w): a 6 x 6 linear system per particle.  Its first three rows read
     (rho_L V_h + m_e) U + rho_L sum phi (w x r) h^3 = rho_L sum phi u h^3 + m_e U_pred
 i.e. the particle's momentum is the fluid momentum in its footprint plus the excess mass times the
-predicted velocity (design notes; the issue's formula with the discrete V_h).  The velocity is then
+predicted velocity (docs/design.md, "Constraint"; with the discrete V_h).  The velocity is then
 set to  u <- (1 - phi) u + phi (U + w x r).  Using the discrete sums makes the total momentum of
 fluid + particles (rho_L sum u h^3 + sum m_e U) exactly conserved by the step, and angular
 momentum as well (as long as footprints do not overlap).

@@ -5,18 +5,9 @@ surface to 1 at depth w (w = ``indicator_width_h`` x h, default 1.5 h):
     phi = 0                                  s <= 0
     phi = s/w - sin(2 pi s / w) / (2 pi)     0 < s < w
     phi = 1                                  s >= w
-The band lies inside the sphere so that the footprint's support is the sphere itself: with the
-multiplier memory of constraint.py, a steady flow then sees every grid point inside R held rigid
-(the sharp DLM/FD sphere), while the smooth rise keeps the footprint, and so the force on a moving
-sphere, from changing in steps as it crosses grid lines (a sharp indicator, w = 0, does).
-
-Defaults (slugflow/case.py): w = 0 (sharp) and a footprint radius R + 0.25 h
-(``dlm.footprint_offset_h``).  With the multiplier memory a smoothed band converges only slowly to
-the rigid state (points with small phi are weakly coupled), so the drag of a fixed sphere kept
-creeping (Zick & Homsy K still rising after 2000 steps); the sharp footprint converges at once but
-a sphere of grid points inside R is hydrodynamically about 0.25 h smaller.  The 0.25 h offset, like
-Breugem's (2012) retraction, was calibrated once (Zick & Homsy, c = 0.064, d/h = 16) and then
-checked at other concentrations and resolutions (tests/test_dlm_verification.py, README).
+The band lies inside the sphere, so the footprint's support is the sphere itself.  Defaults
+(slugflow/case.py): w = 0 (sharp) and a footprint radius R + 0.25 h (``dlm.footprint_offset_h``);
+why, with the measurements: docs/design.md, "Footprint and its 0.25 h offset".
 """
 from __future__ import annotations
 

@@ -15,8 +15,8 @@ Step n -> n+1 (dt adaptive from a CFL number):
      resting on a wall then has X fixed but U = -F' dt/(2 m_e) != 0 (-0.18 cm/s measured for
      rho_p = 1.1, dt = 5e-4 s), which drives a spurious steady flow through the constraint.
 The thesis orders its sub-problems Stokes -> advection -> constraint; we advect first so that the
-constraint acts right after the projection (design notes: a constraint placed before the
-projection gave an O(dt) splitting error of 10-48 % in the drag of a fixed sphere).
+constraint acts right after the projection (docs/design.md, "Scheme and ordering": a constraint
+placed before the projection gave an O(dt) splitting error of 10-48 % in the drag of a fixed sphere).
 The fluid's own weight is balanced by a hydrostatic pressure and not computed; gravity acts on the
 particles' excess mass in the predictor.  The mean pressure gradient acts as a body force
 everywhere, inside the particles too, so each particle feels -grad(p_mean) V_h through step 5.

@@ -124,14 +124,14 @@ SCHEMA = {
                                doc="apply the last constraint multiplier as a body force (dlm/constraint.py)"),
         "collision": {
             # thesis: eqs 12-13 repulsion; hertz: the matched contact law of the CFD-DEM reference
-            # (contact: section; dlm/contact_hertz.py); none: no collision force
+            # (contact: section; dlm/particles/hertz.py); none: no collision force
             "model": F("str", default="thesis", choices=("thesis", "hertz", "none")),
             "range_h": F("float", default=1.5, unit="h", positive=True),
             "eps_w": F("float", default=1.0e-5, unit="cm^3/dyn", positive=True),
             "eps_p": F("float", default=2.0e-5, unit="cm^3/dyn", positive=True),
             "substeps": F("int", default=20, unit="-", positive=True),
             # 'trapezoid': X^{n+1} = X^n + dt (U^n + U^{n+1})/2; 'thesis': eq. 31 as printed, which
-            # adds the collision displacement a second time (dlm/simulation.py explains)
+            # adds the collision displacement a second time (docs/design.md, "Position update")
             "position_update": F("str", default="trapezoid", choices=("trapezoid", "thesis")),
         },
         "checkpoint_every_steps": F("int", default=500, unit="steps", positive=True),

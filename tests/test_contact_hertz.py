@@ -469,7 +469,8 @@ def test_binary_collision_matches_liggghts(tmp_path):
     print(f"restitution ours {ours_v / v:.5f} LIGGGHTS {lig_v / v:.5f}; contact time ours "
           f"{ours_tc:.6e} s LIGGGHTS {lig_tc:.6e} s")
     assert ours_v == pytest.approx(e * v, rel=0.02)
-    # issue 5 asks for 5 %; the laws and the step are the same (only the integrators differ),
+    # the matched-contact target is 5 % (docs/design.md, "Matched contact"); the laws and the step
+    # are the same (only the integrators differ),
     # measured agreement is 1e-5, so hold it to 1 %
     assert ours_v == pytest.approx(lig_v, rel=0.01)
     assert ours_tc == pytest.approx(lig_tc, rel=0.01)

@@ -57,7 +57,7 @@ def test_unknown_key_in_file(tmp_path, capsys):
 
 
 def test_hertz_contact_runs(tmp_path):
-    """The matched-contact model (dlm/contact_hertz.py) plugs into the integrator."""
+    """The matched-contact model (dlm/particles/hertz.py) plugs into the integrator."""
     assert main(args_for(tmp_path / "h", 0.004, ["dlm.collision.model=hertz"])) == 0
     slug = pd.read_csv(tmp_path / "h" / "slug.csv")
     assert np.isfinite(slug.to_numpy()).all() and (slug["vel_z_cm_s"].iloc[-1] < 0)

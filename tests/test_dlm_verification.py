@@ -24,7 +24,7 @@ def make_case(**kw):
 # Clear rectangular duct: walls in x (height H) and y (width W), flow along z
 # ------------------------------------------------------------------------------------------------
 def duct_series(x, y, H, W, G, mu, t=np.inf, nu=1.0, terms=401):
-    """u_z(x, y, t) from rest (design notes): sum over odd m, n of
+    """u_z(x, y, t) from rest (docs/design.md, "Reference solutions"): sum over odd m, n of
     A_mn sin(m pi y / W) sin(n pi x / H) (1 - exp(-nu k_mn t)), A_mn = 16 G / (mu pi^2 m n k_mn)."""
     X, Y = np.meshgrid(x, y, indexing="ij")
     u = np.zeros_like(X)

@@ -1,4 +1,4 @@
-"""Direct solves of the second-order MAC Laplacian with fast transforms (design notes, table 1).
+"""Direct solves of the second-order MAC Laplacian with fast transforms (docs/design.md, "Fast solves").
 
 Along each axis the 1-D operator is diagonalised by a transform chosen by the axis type and by where
 the unknown sits:
