@@ -43,14 +43,13 @@ SCALE = "range"     # normalising scale of the trajectory differences (analysis.
 
 
 def spacing_cm(run) -> float:
-    """Grid spacing of a run [cm]: dlm's h; for cfddem the cube root of its (rounded) cell volume."""
+    """Grid spacing of a run [cm]: dlm's h; for cfddem the cube root of its cell volume
+    (run.json grid_spacing_cm, per axis)."""
     case = run.case
     if run.simulator == "cfddem":
-        h = run.info.get("settings", {}).get("h_cm")
+        h = run.info.get("grid_spacing_cm") or run.info.get("settings", {}).get("h_cm")
         if h is None:
-            from cfddem.casegen import mesh_counts
-            L, n = case["domain"]["size_cm"], mesh_counts(case)
-            h = [L[a] / n[a] for a in range(3)]
+            raise KeyError(f"{run.path}: run.json has no grid_spacing_cm (needed for a band in space)")
         return float(np.prod(h) ** (1 / 3))
     return float(case["dlm"]["h_cm"])
 
@@ -64,9 +63,10 @@ def mean_dt_s(run) -> float:
 
 
 def contact_model(run) -> str:
-    """dlm's collision model (thesis | hertz | none); cfddem: 'liggghts' (Hertz-Mindlin)."""
+    """dlm's collision model (thesis | hertz | none); cfddem: run.json contact_model ('liggghts':
+    Hertz-Mindlin)."""
     if run.simulator == "cfddem":
-        return "liggghts"
+        return str(run.info.get("contact_model", "liggghts"))
     return str(run.case.get("dlm", {}).get("collision", {}).get("model", "thesis"))
 
 

@@ -15,6 +15,10 @@ from slugflow import runio
 from cfddem import build_info, casegen, postprocess
 
 
+# the contact law LIGGGHTS runs (casegen.write_liggghts), recorded in run.json
+CONTACT_MODEL = "liggghts"      # LIGGGHTS Hertz-Mindlin with tangential history
+
+
 class RunError(RuntimeError):
     """The solver or a tool failed (message is one line)."""
 
@@ -102,6 +106,10 @@ def run(case, out_dir, n_procs=1, overrides=(), case_file=None, quiet=False, inf
         "case_file": str(case_file) if case_file else None,
         "overrides": list(overrides),
         "settings": {k: v for k, v in derived.items() if k != "states"},
+        "grid_spacing_cm": list(derived["h_cm"]),          # per axis x, y, z
+        "dt_s": {"mean": derived["dt"], "min": derived["dt"], "max": derived["dt"]},   # fixed CFD step
+        "coupling_interval_steps": case["cfddem"]["coupling_interval"],
+        "contact_model": CONTACT_MODEL,
         "event_states_si": derived["states"],
         "vans_form": "model A (Zhou et al. 2010 set II): -eps grad p in the fluid, -V_p grad p on "
                      "particles; gravity on particles' excess mass",

@@ -1,19 +1,10 @@
-// particleCoupling.H -- the Euler-Lagrange exchange operators of cfddemFoam.
+// cartesianLookup.H -- point location on the uniform Cartesian block mesh casegen writes, and
+// the quadrature points that represent a sphere.
 //
-// Each sphere is represented by M quadrature points filling it (cell centres of a k x k x k
-// lattice over its bounding cube that lie inside the sphere), each spread over the 8 nearest
-// cell centres with cloud-in-cell weights; the weights of a sphere are normalised to sum to 1
-// over the cells found (all ranks together), so every sphere contributes exactly V_p.  The same
-// weights w are used
-//   * to distribute the particle volume over the cells it overlaps (raw void fraction),
-//   * to distribute the drag coefficient and particle momentum (Ksl, Us),
-//   * to interpolate fluid velocity, void fraction and pressure gradient to the particle,
-// so the transfer operators are adjoint and the momentum exchange is conservative to round-off.
-//
-// The mesh must be a uniform Cartesian block (what casegen writes): a point's cell is then
-// found in O(1) from a global (i, j, k) -> local cell table, on every rank of a decomposed case.
-#ifndef cfddem_particleCoupling_H
-#define cfddem_particleCoupling_H
+// The mesh must be a uniform Cartesian block: a point's cell is then found in O(1) from a global
+// (i, j, k) -> local cell table, on every rank of a decomposed case.
+#ifndef cfddem_cartesianLookup_H
+#define cfddem_cartesianLookup_H
 
 #include "fvCFD.H"
 #include <vector>
@@ -131,6 +122,7 @@ public:
     }
 
     scalar cellVolume() const { return h_[0]*h_[1]*h_[2]; }
+    scalar spacing(direction k) const { return h_[k]; }
     scalar minSpacing() const { return min(h_[0], min(h_[1], h_[2])); }
 
 private:
