@@ -12,7 +12,8 @@ Written into the case folder
 Coupling rules asserted (see ``check_coupling``):
   * DEM dt x coupling interval = CFD dt (by construction: DEM dt = cfddem.dt_s / coupling_interval)
   * DEM dt <= RAYLEIGH_FRACTION x the Rayleigh time of the (softened) Hertz contact
-  * cell volume >= particle volume (cells may be as small as about one diameter)
+  * smoothing length >= particle diameter; cells >= the quadrature spacing d/4 (cells may be
+    smaller than a particle: void fraction and drag are averaged over the smoothing length)
 """
 from __future__ import annotations
 
@@ -107,12 +108,19 @@ def check_coupling(case, inflow=None) -> dict:
     L = case["domain"]["size_cm"]
     hx = [L[a] / n[a] for a in range(3)]
     R = case["particles"]["radius_cm"]
-    Vp = 4 / 3 * math.pi * R ** 3
     nP = len(particle_positions(case))
-    if nP and hx[0] * hx[1] * hx[2] < Vp:
+    # Void fraction and drag are averaged over the smoothing length, not over a cell (diffusion-based
+    # coarse graining, Sun & Xiao 2015; Capecelatro & Desjardins 2013), so cells may be smaller than
+    # a particle.  The averaging length must cover a particle, and the cells must resolve the
+    # quadrature points that deposit a sphere (spacing 2R/QUADRATURE_LATTICE).
+    if nP and cd["smoothing_length_cm"] < 2 * R:
+        _fail("cfddem.smoothing_length_cm", cd["smoothing_length_cm"], "cm",
+              f"below the particle diameter {2 * R:.4g} cm (the void fraction must be an average over "
+              f"at least one particle)")
+    if nP and min(hx) < 2 * R / QUADRATURE_LATTICE * (1 - 1e-9):
         _fail("cfddem.cell_size_cm", cd["cell_size_cm"], "cm",
-              f"cell volume {hx[0] * hx[1] * hx[2]:.4g} cm^3 is below the particle volume "
-              f"{Vp:.4g} cm^3 (cells must be at least about one particle diameter)")
+              f"cells below the quadrature spacing {2 * R / QUADRATURE_LATTICE:.4g} cm of a sphere "
+              f"(d/{QUADRATURE_LATTICE}) would leave holes in the deposited volume")
     for a in range(3):
         if abs(hx[a] - cd["cell_size_cm"]) > 0.25 * cd["cell_size_cm"]:
             _fail("cfddem.cell_size_cm", cd["cell_size_cm"], "cm",

@@ -33,12 +33,23 @@ void assertBalance(const char* rule, scalar a, scalar b, scalar scale, scalar to
 
 ParticleCoupling::ParticleCoupling
 (
-    const fvMesh& mesh, const CartesianLookup& lattice, label quadratureLattice, DragLaw law,
-    scalar rhoFluid, label nParticles
+    const fvMesh& mesh, const CartesianLookup& lattice, const KernelSmoother& kernel,
+    const wordList& smoothingTypes, label quadratureLattice, DragLaw law, scalar rhoFluid,
+    label nParticles
 )
 :
     mesh_(mesh),
     lattice_(lattice),
+    kernel_(kernel),
+    kRaw_(IOobject("KslRaw", mesh.time().timeName(), mesh), mesh,
+          dimensionedScalar("0", dimensionSet(1, -3, -1, 0, 0), 0.0), smoothingTypes),
+    kvRaw_(IOobject("KslUsRaw", mesh.time().timeName(), mesh), mesh,
+           dimensionedVector("0", dimensionSet(1, -2, -2, 0, 0), Zero), smoothingTypes),
+    kv_(IOobject("KslUs", mesh.time().timeName(), mesh), mesh,
+        dimensionedVector("0", dimensionSet(1, -2, -2, 0, 0), Zero), smoothingTypes),
+    Uk_(IOobject("Ukernel", mesh.time().timeName(), mesh), mesh,
+        dimensionedVector("0", dimVelocity, Zero), smoothingTypes),
+    UkCurrent_(false),
     quad_(sphereQuadrature(quadratureLattice)),
     M_(quad_.size()),
     F_(8*M_),
@@ -53,6 +64,14 @@ ParticleCoupling::ParticleCoupling
     fluidAtParticle_(3*size_t(nP_), 0.0),
     epsAtParticle_(nP_, 1.0)
 {}
+
+
+void ParticleCoupling::smoothFluidVelocity(const volVectorField& U)
+{
+    if (UkCurrent_) return;
+    kernel_.smooth(Uk_, U);     // U's internal field is the source; Uk_'s last value the first guess
+    UkCurrent_ = true;
+}
 
 
 void ParticleCoupling::voidFraction(const ParticleState& P, volScalarField& epsRaw)
@@ -103,7 +122,7 @@ void ParticleCoupling::voidFraction(const ParticleState& P, volScalarField& epsR
 
 void ParticleCoupling::interpolate
 (
-    const volVectorField& U, const volScalarField& eps, const volVectorField& gradp,
+    const volVectorField& Uk, const volScalarField& eps, const volVectorField* gradp,
     std::vector<double>& uP, std::vector<double>& gradpP, std::vector<double>& epsP
 ) const
 {
@@ -117,8 +136,8 @@ void ParticleCoupling::interpolate
             const scalar w = qWeight_[size_t(ip)*F_ + q];
             for (direction k = 0; k < 3; ++k)
             {
-                uP[3*ip + k] += w*U[c][k];
-                gradpP[3*ip + k] += w*gradp[c][k];
+                uP[3*ip + k] += w*Uk[c][k];
+                if (gradp) gradpP[3*ip + k] += w*(*gradp)[c][k];
             }
             epsP[ip] += w*eps[c];
         }
@@ -129,12 +148,14 @@ void ParticleCoupling::interpolate
 
 void ParticleCoupling::drag
 (
-    const ParticleState& P, const volVectorField& U, const volScalarField& eps,
-    const volScalarField& p, scalar nu, volScalarField& Ksl, volVectorField& Us
+    const ParticleState& P, const volVectorField& U, const volScalarField& eps, scalar nu,
+    volScalarField& Ksl, volVectorField& Us
 )
 {
+    smoothFluidVelocity(U);
+    UkCurrent_ = false;                 // U changes in the fluid step that follows
     std::vector<double> uP, gradpP, epsP;
-    interpolate(U, eps, pressureGradient(p), uP, gradpP, epsP);
+    interpolate(Uk_, eps, nullptr, uP, gradpP, epsP);
     const scalar mu = nu*rhoF_;
     scalarField kSum(mesh_.nCells(), 0.0);
     vectorField kvSum(mesh_.nCells(), Zero);
@@ -156,9 +177,15 @@ void ParticleCoupling::drag
     }
     assertBalance("deposited drag coefficient = particle drag coefficient", gSum(kSum), betaSum,
                   betaSum, 1e-10);
-    Ksl.primitiveFieldRef() = kSum/mesh_.V().field();
-    Us.primitiveFieldRef() = kvSum/max(kSum, VSMALL);
-    Ksl.correctBoundaryConditions();
+    kRaw_.primitiveFieldRef() = kSum/mesh_.V().field();
+    kvRaw_.primitiveFieldRef() = kvSum/mesh_.V().field();
+    kRaw_.correctBoundaryConditions();
+    kvRaw_.correctBoundaryConditions();
+    kernel_.smooth(Ksl, kRaw_);         // Ksl's last value is the first guess
+    kernel_.smooth(kv_, kvRaw_);
+    assertBalance("smoothed drag coefficient = particle drag coefficient",
+                  gSum(Ksl.primitiveField()*mesh_.V().field()), betaSum, betaSum, 1e-8);
+    Us.primitiveFieldRef() = kv_.primitiveField()/max(Ksl.primitiveField(), VSMALL);
     Us.correctBoundaryConditions();
 }
 
@@ -169,8 +196,10 @@ void ParticleCoupling::forces
     const volScalarField& p, const vector& G
 )
 {
+    smoothFluidVelocity(U);
     std::vector<double> uP, gradpP, epsP;
-    interpolate(U, eps, pressureGradient(p), uP, gradpP, epsP);
+    const tmp<volVectorField> gradp(pressureGradient(p));
+    interpolate(Uk_, eps, &gradp(), uP, gradpP, epsP);
     fluidAtParticle_ = uP;
     epsAtParticle_ = epsP;
     for (label ip = 0; ip < nP_; ++ip)
@@ -191,20 +220,22 @@ void ParticleCoupling::checkExchange
     const volScalarField& Ksl, const volVectorField& Us, const volVectorField& U
 ) const
 {
+    // scale: sum of |drag|, floored by the drag of a negligible slip (1e-9 m/s) so that a fluid
+    // and particles at rest (round-off forces) pass
     vector dragSum(Zero);
     scalar scale = 0.0;
     for (label ip = 0; ip < nP_; ++ip)
     {
         const vector fd(dragForce_[3*ip], dragForce_[3*ip + 1], dragForce_[3*ip + 2]);
         dragSum += fd;
-        scale += mag(fd);
+        scale += mag(fd) + 1e-9*beta_[ip];
     }
     const vector sourceSum = gSum(Ksl.primitiveField()*(Us.primitiveField() - U.primitiveField())
                                   *mesh_.V().field());
     for (direction k = 0; k < 3; ++k)
     {
         assertBalance("particle drag = - fluid momentum source", dragSum[k], -sourceSum[k],
-                      scale, 1e-9);
+                      scale, 1e-10);
     }
 }
 

@@ -3,13 +3,15 @@
 // Each sphere is represented by M quadrature points filling it (cell centres of a k x k x k
 // lattice over its bounding cube that lie inside the sphere), each spread over the 8 nearest
 // cell centres with cloud-in-cell weights; the weights of a sphere are normalised to sum to 1
-// over the cells found (all ranks together), so every sphere contributes exactly V_p.  The same
-// weights w (the particle's footprint) are used
-//   * to distribute the particle volume over the cells it overlaps  (voidFraction),
-//   * to distribute the drag coefficient and particle momentum       (drag: Ksl, Us),
-//   * to interpolate fluid velocity, void fraction and pressure gradient to the particle
-//                                                                    (drag, forces),
-// so the transfer operators are adjoint and the momentum exchange is conservative to round-off.
+// over the cells found (all ranks together), so every sphere contributes exactly V_p.  These
+// weights w (the particle's footprint) followed by the averaging kernel S (kernelSmoother.H,
+// width = the smoothing length, independent of the cell) are used
+//   * to distribute the particle volume                    eps = S(1 - sum w V_p / V_c)
+//   * to distribute the drag coefficient and momentum      Ksl = S(sum w beta / V_c),
+//                                                          Ksl Us = S(sum w beta v / V_c)
+//   * to interpolate the fluid velocity to the particle    u_f@p = sum w S(U)
+// and, with S self-adjoint, the momentum exchange is conservative to the tolerance of S's solve.
+// The void fraction (already smoothed) and the pressure gradient are interpolated with w.
 //
 // Coupling rules are asserted where they can break (FatalError, not a warning): every particle
 // lies in the fluid mesh; the deposited solid volume equals the particles' volume; the deposited
@@ -22,6 +24,7 @@
 #include "cartesianLookup.H"
 #include "demLink.H"
 #include "dragLaws.H"
+#include "kernelSmoother.H"
 
 #include <vector>
 
@@ -31,17 +34,19 @@ namespace cfddem
 class ParticleCoupling
 {
 public:
-    ParticleCoupling(const fvMesh& mesh, const CartesianLookup& lattice, label quadratureLattice,
-                     DragLaw law, scalar rhoFluid, label nParticles);
+    // smoothingTypes: patch types of the kernel's fields (those of the void fraction)
+    ParticleCoupling(const fvMesh& mesh, const CartesianLookup& lattice, const KernelSmoother& kernel,
+                     const wordList& smoothingTypes, label quadratureLattice, DragLaw law,
+                     scalar rhoFluid, label nParticles);
 
     // Locate each particle's footprint and write the raw void fraction 1 - solid/V_c to epsRaw.
     void voidFraction(const ParticleState& P, volScalarField& epsRaw);
 
     // beta_p from the fluid at the particles (U, eps, nu of the current state); fills the fluid's
-    // implicit drag Ksl = sum w beta / V_c and the particle velocity it relaxes to,
-    // Us = sum w beta v / sum w beta.
+    // implicit drag Ksl = S(sum w beta / V_c) and the particle velocity it relaxes to,
+    // Us = S(sum w beta v / V_c) / Ksl.
     void drag(const ParticleState& P, const volVectorField& U, const volScalarField& eps,
-              const volScalarField& p, scalar nu, volScalarField& Ksl, volVectorField& Us);
+              scalar nu, volScalarField& Ksl, volVectorField& Us);
 
     // Per-particle force with the beta of the last drag(): drag at the new fluid state plus the
     // resolved and imposed pressure gradients, F = beta (u_f@p - v) - V_p (rho_f grad p@p + G).
@@ -61,12 +66,21 @@ public:
     const std::vector<double>& voidFractionAtParticles() const { return epsAtParticle_; }
 
 private:
-    void interpolate(const volVectorField& U, const volScalarField& eps, const volVectorField& gradp,
+    // S(U) into Uk_, unless Uk_ already holds S of this U (forces() -> next drag(): U unchanged)
+    void smoothFluidVelocity(const volVectorField& U);
+
+    void interpolate(const volVectorField& Uk, const volScalarField& eps, const volVectorField* gradp,
                      std::vector<double>& uP, std::vector<double>& gradpP,
                      std::vector<double>& epsP) const;
 
     const fvMesh& mesh_;
     const CartesianLookup& lattice_;
+    const KernelSmoother& kernel_;
+    volScalarField kRaw_;          // sum w beta / V_c, before the kernel
+    volVectorField kvRaw_;         // sum w beta v / V_c, before the kernel
+    volVectorField kv_;            // S(kvRaw_) = Ksl Us
+    volVectorField Uk_;            // S(U): the fluid velocity the particles see
+    bool UkCurrent_;
     const std::vector<vector> quad_;
     const label M_;           // quadrature points per particle
     const label F_;           // footprint entries per particle: 8 M

@@ -29,6 +29,7 @@ Per coupling step (CFD dt = couplingInterval * DEM dt):
 #include "demLink.H"
 #include "dragLaws.H"
 #include "cartesianLookup.H"
+#include "kernelSmoother.H"
 #include "ParticleCoupling.H"
 #include "forcingEvents.H"
 #include "seriesOutput.H"
@@ -71,7 +72,7 @@ int main(int argc, char *argv[])
     #include "voidFractionEqn.H"
     voidfraction.oldTime();                       // keep eps^n for d(eps)/dt
     phi = fvc::flux(voidfraction*U);
-    coupling.drag(P, U, voidfraction, p, nu.value(), Ksl, Us);
+    coupling.drag(P, U, voidfraction, nu.value(), Ksl, Us);
     coupling.forces(P, U, voidfraction, p, Gk.value()*rhoF);
     coupling.checkExchange(Ksl, Us, U);
     dem->setCouplingForce(coupling.force());
@@ -100,7 +101,7 @@ int main(int argc, char *argv[])
         // 2. particles -> void fraction, drag coefficients
         dem->gather(P);
         #include "voidFractionEqn.H"
-        coupling.drag(P, U, voidfraction, p, nu.value(), Ksl, Us);
+        coupling.drag(P, U, voidfraction, nu.value(), Ksl, Us);
         double t2 = wallclock();
         tCouple += t2 - t1;
 

@@ -16,5 +16,7 @@ Info<< "LIGGGHTS: " << nP << " particles, DEM dt " << dem->timestep()
     << " s, coupling every " << couplingInterval << " DEM steps" << nl << endl;
 
 const CartesianLookup lattice(mesh, boxLo, boxHi, nCells, periodic);
-ParticleCoupling coupling(mesh, lattice, quadK, dragLaw, rhoF, nP);
+const KernelSmoother kernel(voidfraction, smoothingLength, lattice.minSpacing());
+ParticleCoupling coupling(mesh, lattice, kernel, voidfraction.boundaryField().types(), quadK, dragLaw,
+                          rhoF, nP);
 ParticleState P;

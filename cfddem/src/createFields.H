@@ -16,11 +16,13 @@ volScalarField voidfraction
     mesh
 );
 volScalarField epsRaw("voidfractionRaw", voidfraction);   // deposited, before smoothing
-// fluid's implicit drag (kg/m^3/s) and the particle velocity it relaxes to
+// fluid's implicit drag (kg/m^3/s; a kernel-smoothed field: the void fraction's patch types) and
+// the particle velocity it relaxes to
 volScalarField Ksl
 (
     IOobject("Ksl", runTime.timeName(), mesh, IOobject::NO_READ, IOobject::AUTO_WRITE),
-    mesh, dimensionedScalar("0", dimensionSet(1, -3, -1, 0, 0), 0.0)
+    mesh, dimensionedScalar("0", dimensionSet(1, -3, -1, 0, 0), 0.0),
+    voidfraction.boundaryField().types()
 );
 volVectorField Us
 (
@@ -40,4 +42,3 @@ mesh.setFluxRequired(p.name());
 dimensionedScalar nu("nu", dimViscosity, events.initial().nu);
 dimensionedVector Gk("Gk", dimAcceleration, events.initial().meanGradient/rhoF);   // G/rho_f
 const dimensionedScalar rhoFd("rhoF", dimDensity, rhoF);
-const dimensionedScalar smoothD("smoothD", dimArea, sqr(0.5*smoothingLength));

@@ -1,11 +1,7 @@
-// particles -> raw void fraction, smoothed by an implicit diffusion over the smoothing length:
+// particles -> raw void fraction, smoothed by the kernel (implicit diffusion over the smoothing length):
 //   eps - (l/2)^2 lap(eps) = eps_raw   (zero gradient at walls; conservative), clipped to [epsMin, 1]
 coupling.voidFraction(P, epsRaw);
-{
-    fvScalarMatrix smoothEqn(fvm::Sp(dimensionedScalar("one", dimless, 1.0), voidfraction)
-                             - fvm::laplacian(smoothD, voidfraction) == epsRaw);
-    smoothEqn.solve(mesh.solver("voidfraction"));
-}
+kernel.smooth(voidfraction, epsRaw);
 voidfraction.primitiveFieldRef() = max(min(voidfraction.primitiveField(), 1.0), epsMin);
 voidfraction.correctBoundaryConditions();
 // fixed superficial inflow (verification cases): interstitial velocity = U_s / eps there

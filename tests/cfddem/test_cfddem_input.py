@@ -23,7 +23,8 @@ def _cli(tmp_path, *sets):
 
 @pytest.mark.parametrize("sets, key", [
     (["cfddem.dt_s=0.002"], "cfddem.dt_s"),                     # DEM dt above 0.2 Rayleigh times
-    (["cfddem.cell_size_cm=0.1"], "cfddem.cell_size_cm"),       # cell smaller than a particle
+    (["cfddem.smoothing_length_cm=0.1"], "cfddem.smoothing_length_cm"),   # averages over < 1 particle
+    (["cfddem.cell_size_cm=0.04"], "cfddem.cell_size_cm"),      # below the quadrature spacing d/4
     (["cfddem.cell_size_cm=2.0"], "cfddem.cell_size_cm"),       # box cannot be split so
     (["contact.restitution=1.5"], "contact.restitution"),
     (["cfddem.drag=stokes"], "cfddem.drag"),                    # schema choice
