@@ -21,7 +21,10 @@ def test_events_take_effect(tmp_path, solver_built):
         forcing={"mean_pressure_gradient_dyn_cm3": [0.0, 0.0, -G], "gravity_cm_s2": [0.0, 0.0, 0.0]},
         particles={"radius_cm": 0.05, "density_g_cm3": 2.0,
                    "arrangement": {"type": "list", "positions_cm": [[0.3, 0.2, 0.2]]}},
-        cfddem={"cell_size_cm": 0.1, "dt_s": 1e-3, "coupling_interval": 100},
+        # smoothing length = d: the kernel must stay small against the channel, else the sphere
+        # sees a kernel-averaged Poiseuille profile, slower by (sigma^2/2) G/mu, and its drag
+        # redistributes momentum across the channel (measured: flux -6 % at the default 0.5 cm)
+        cfddem={"cell_size_cm": 0.1, "dt_s": 1e-3, "coupling_interval": 100, "smoothing_length_cm": 0.1},
         run={"end_time_s": 1.2, "output_interval_s": 0.01, "field_output_interval_s": 1.2},
         events=[{"time_s": 0.6, "set": {"forcing.mean_pressure_gradient_dyn_cm3": [0.0, 0.0, -2 * G],
                                        "fluid.viscosity_P": 2 * mu,
