@@ -11,6 +11,7 @@ import time
 from pathlib import Path
 
 from slugflow import runio
+from slugflow.case import positions_digest
 
 from cfddem import build_info, casegen, postprocess
 
@@ -101,6 +102,7 @@ def run(case, out_dir, n_procs=1, overrides=(), case_file=None, quiet=False, inf
         "case": case,
         "case_file": str(case_file) if case_file else None,
         "overrides": list(overrides),
+        "positions_sha256": positions_digest(case),    # slugflow.case: the same centres as dlm's
         "settings": {k: v for k, v in derived.items() if k != "states"},
         "event_states_si": derived["states"],
         "vans_form": "model A (Zhou et al. 2010 set II): -eps grad p in the fluid, -V_p grad p on "

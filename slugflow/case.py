@@ -93,6 +93,11 @@ SCHEMA = {
             "first_center_cm": F("vec3", default=[0.0, 0.0, 0.0], unit="cm"),
             # list: explicit centres
             "positions_cm": F("list", default=[]),
+            # initial-condition ensembles: a uniform random displacement in [-jitter, jitter] of
+            # every centre component, drawn with numpy's default_rng(seed) (particle_positions);
+            # bounded by jitter_limit_cm (docs/ensembles.md)
+            "jitter_cm": F("float", default=0.0, unit="cm", nonneg=True),
+            "seed": F("int", default=0, unit="-", nonneg=True),
         },
         # verification cases: 'free' (default), 'fixed' (held at rest) or 'prescribed'
         "motion": F("str", default="free", choices=("free", "fixed", "prescribed")),
@@ -286,8 +291,8 @@ def _validate_events(src, events, case):
     return out
 
 
-def particle_positions(case) -> np.ndarray:
-    """Initial sphere centres (N, 3) in cm, identical for every simulator."""
+def arrangement_positions(case) -> np.ndarray:
+    """The unperturbed centres (N, 3) in cm: the lattice or the listed centres."""
     arr = case["particles"]["arrangement"]
     if arr["type"] == "none":
         return np.zeros((0, 3))
@@ -300,6 +305,87 @@ def particle_positions(case) -> np.ndarray:
     return np.column_stack([X.ravel(), Y.ravel(), Z.ravel()])
 
 
+def particle_positions(case) -> np.ndarray:
+    """Initial sphere centres (N, 3) in cm, identical for every simulator: the arrangement plus,
+    with ``jitter_cm`` > 0, a displacement uniform in [-jitter, jitter] per component drawn from
+    ``numpy.random.default_rng(seed)`` (a pure function of the case); centres are wrapped into
+    [0, L) along periodic axes.  Both simulators call this function and nothing else."""
+    X = arrangement_positions(case)
+    arr = case["particles"]["arrangement"]
+    jitter = float(arr.get("jitter_cm", 0.0))
+    if jitter > 0 and len(X):
+        rng = np.random.default_rng(int(arr.get("seed", 0)))
+        X = X + rng.uniform(-jitter, jitter, size=X.shape)
+        L = np.asarray(case["domain"]["size_cm"], dtype=float)
+        for a, b in enumerate(case["domain"]["boundaries"]):
+            if b == "periodic":
+                X[:, a] %= L[a]
+    return X
+
+
+def positions_digest(case) -> str:
+    """First 16 hex digits of the sha256 of the initial centres (float64, C order): recorded in
+    run.json by both simulators, equal when they started from the same positions."""
+    import hashlib
+    X = np.ascontiguousarray(particle_positions(case), dtype=np.float64)
+    return hashlib.sha256(X.tobytes()).hexdigest()[:16]
+
+
+def contact_ranges_cm(case) -> tuple[float, float]:
+    """(pair, wall) surface gaps below which a collision force acts at t = 0.  dlm's thesis repulsion
+    (eqs 12-13): rho = range_h x h between spheres, rho/2 to a wall (the distance to the image sphere
+    is 2 x the centre's distance).  dlm's Hertz law, no collisions and LIGGGHTS (cfddem): overlap
+    only, range 0.  The stricter of the two methods binds, since both start from the same positions."""
+    col = case["dlm"]["collision"]
+    if col["model"] != "thesis":
+        return 0.0, 0.0
+    rho = col["range_h"] * case["dlm"]["h_cm"]
+    return rho, 0.5 * rho
+
+
+def _worst_gaps(X, R, L, walls, jitter):
+    """Smallest pair and wall surface gaps (cm) of centres X after any displacement of at most
+    `jitter` per component: a pair's separation d can shrink to sqrt(sum_a max(|d_a| - 2 jitter, 0)^2)
+    (the distance from the origin to the box d + [-2 jitter, 2 jitter]^3), a wall gap by jitter."""
+    wall = math.inf
+    for a in range(3):
+        if walls[a] and len(X):
+            wall = min(wall, float(np.min(np.minimum(X[:, a], L[a] - X[:, a]))) - R - jitter)
+    pair = math.inf
+    if len(X) > 1:
+        d = np.abs(X[:, None, :] - X[None, :, :])
+        for a in range(3):
+            if not walls[a]:
+                d[..., a] = np.minimum(d[..., a] % L[a], L[a] - d[..., a] % L[a])
+        shrunk = np.sqrt((np.maximum(d - 2 * jitter, 0.0) ** 2).sum(-1))
+        shrunk[np.diag_indices(len(X))] = math.inf
+        pair = float(shrunk.min()) - 2 * R
+    # a sphere and its own periodic image move together: their gap does not change
+    return pair, wall
+
+
+def jitter_limit_cm(case) -> float:
+    """Largest jitter_cm for which no displacement can bring a pair gap below the pair range or a
+    wall gap below the wall range (contact_ranges_cm), nor make spheres touch: the bound holds for
+    every seed.  Negative when the unperturbed arrangement already violates it."""
+    X = arrangement_positions(case)
+    R = case["particles"]["radius_cm"]
+    L = np.asarray(case["domain"]["size_cm"], dtype=float)
+    walls = [b == "wall" for b in case["domain"]["boundaries"]]
+    rp, rw = contact_ranges_cm(case)
+    ok = lambda j: all(g >= r and g > 0 for g, r in zip(_worst_gaps(X, R, L, walls, j), (rp, rw)))
+    pair0, wall0 = _worst_gaps(X, R, L, walls, 0.0)
+    if not ok(0.0):
+        return min(pair0 - rp, wall0 - rw)
+    lo, hi = 0.0, max(float(L.max()), 1e-300)
+    for _ in range(200):                 # bisection on a monotone condition, to round-off
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if ok(mid) else (lo, mid)
+        if hi - lo <= 1e-15 * hi:
+            break
+    return lo
+
+
 def _check_particles(src, case):
     arr = case["particles"]["arrangement"]
     if arr["type"] == "lattice":
@@ -310,6 +396,17 @@ def _check_particles(src, case):
         p = arr["positions_cm"]
         if not all(isinstance(q, list) and len(q) == 3 and all(_is_number(x) for x in q) for q in p):
             _fail(src, "particles.arrangement.positions_cm", p, "cm", "expected a list of [x, y, z]")
+    jitter = arr["jitter_cm"]
+    if jitter > 0:
+        limit = jitter_limit_cm(case)
+        if jitter > limit:
+            rp, rw = contact_ranges_cm(case)
+            _fail(src, "particles.arrangement.jitter_cm", jitter, "cm",
+                  f"too large: a displacement of up to {jitter:g} cm per component could bring a gap "
+                  f"below the contact range ({rp:.4g} cm between spheres, {rw:.4g} cm to a wall; "
+                  f"dlm.collision.range_h x dlm.h_cm for the thesis repulsion) or make spheres "
+                  f"overlap; " + (f"this arrangement allows at most {limit:.4g} cm" if limit >= 0 else
+                                  "the unperturbed arrangement is already closer than that range"))
     X = particle_positions(case)
     R = case["particles"]["radius_cm"]
     L = np.array(case["domain"]["size_cm"])
