@@ -364,16 +364,26 @@ def _worst_gaps(X, R, L, walls, jitter):
     return pair, wall
 
 
-def jitter_limit_cm(case) -> float:
-    """Largest jitter_cm for which no displacement can bring a pair gap below the pair range or a
-    wall gap below the wall range (contact_ranges_cm), nor make spheres touch: the bound holds for
-    every seed.  Negative when the unperturbed arrangement already violates it."""
+def _jitter_test(case):
     X = arrangement_positions(case)
     R = case["particles"]["radius_cm"]
     L = np.asarray(case["domain"]["size_cm"], dtype=float)
     walls = [b == "wall" for b in case["domain"]["boundaries"]]
     rp, rw = contact_ranges_cm(case)
     ok = lambda j: all(g >= r and g > 0 for g, r in zip(_worst_gaps(X, R, L, walls, j), (rp, rw)))
+    return ok, X, R, L, walls, rp, rw
+
+
+def jitter_admissible(case, jitter) -> bool:
+    """True when no displacement of at most `jitter` per component can bring a pair gap below the
+    pair range or a wall gap below the wall range (contact_ranges_cm), nor make spheres touch."""
+    return _jitter_test(case)[0](float(jitter))
+
+
+def jitter_limit_cm(case) -> float:
+    """Largest admissible jitter_cm (jitter_admissible): the bound holds for every seed.  Negative
+    when the unperturbed arrangement already violates it."""
+    ok, X, R, L, walls, rp, rw = _jitter_test(case)
     pair0, wall0 = _worst_gaps(X, R, L, walls, 0.0)
     if not ok(0.0):
         return min(pair0 - rp, wall0 - rw)
@@ -397,16 +407,15 @@ def _check_particles(src, case):
         if not all(isinstance(q, list) and len(q) == 3 and all(_is_number(x) for x in q) for q in p):
             _fail(src, "particles.arrangement.positions_cm", p, "cm", "expected a list of [x, y, z]")
     jitter = arr["jitter_cm"]
-    if jitter > 0:
+    if jitter > 0 and not jitter_admissible(case, jitter):
         limit = jitter_limit_cm(case)
-        if jitter > limit:
-            rp, rw = contact_ranges_cm(case)
-            _fail(src, "particles.arrangement.jitter_cm", jitter, "cm",
-                  f"too large: a displacement of up to {jitter:g} cm per component could bring a gap "
-                  f"below the contact range ({rp:.4g} cm between spheres, {rw:.4g} cm to a wall; "
-                  f"dlm.collision.range_h x dlm.h_cm for the thesis repulsion) or make spheres "
-                  f"overlap; " + (f"this arrangement allows at most {limit:.4g} cm" if limit >= 0 else
-                                  "the unperturbed arrangement is already closer than that range"))
+        rp, rw = contact_ranges_cm(case)
+        _fail(src, "particles.arrangement.jitter_cm", jitter, "cm",
+              f"too large: a displacement of up to {jitter:g} cm per component could bring a gap "
+              f"below the contact range ({rp:.4g} cm between spheres, {rw:.4g} cm to a wall; "
+              f"dlm.collision.range_h x dlm.h_cm for the thesis repulsion) or make spheres "
+              f"overlap; " + (f"this arrangement allows at most {limit:.4g} cm" if limit >= 0 else
+                              "the unperturbed arrangement is already closer than that range"))
     X = particle_positions(case)
     R = case["particles"]["radius_cm"]
     L = np.array(case["domain"]["size_cm"])
