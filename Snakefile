@@ -23,6 +23,7 @@ validate(config, "config/schema.yaml")
 
 
 include: "workflow/rules/common.smk"
+include: "workflow/rules/ensemble.smk"   # initial-condition ensembles (profile key ensembles)
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/analyse.smk"
 

@@ -185,6 +185,8 @@ def write_report(out, results, profile, readme, compare_csvs, claims_csv, figure
             md.append(md_table(contact_decomposition(cmp, hz)) + "\n")
             md += [f"Per case: `{rel(Path(p).parent)}/compare.json`." for p in hertz_csvs[:1]]
             md.append("")
+    from .ensemble import report_section
+    md += report_section(results, rel)       # initial-condition ensembles, where the profile ran them
     # claims
     md.append(f"## {SECTIONS[1]}\n")
     claims = pd.read_csv(claims_csv, keep_default_na=False)

@@ -62,6 +62,22 @@ profiles:
       cases: [A, A-duct, B, C, D, E, F, G]
       set: {dlm.collision.model: hertz}
       second_resolution_cases: [A, A-duct, B, C, D, E, F, G]
+    # initial-condition ensembles (docs/ensembles.md): each member is the case with every centre component
+    # displaced uniformly in [-jitter_cm, jitter_cm] (particles.arrangement.jitter_cm, seed = first_seed ..
+    # first_seed + members - 1), run by each simulator into <results>/<sim>-ens/<case>/s<seed>/; statistics in
+    # <results>/ensemble.csv and the report. `set` (after the profile's own) applies to both simulators' members
+    # and to their unperturbed twin <sim>-ens/<case>/lattice/ (with no `set` the production run is the twin);
+    # case_set adds per-case keys. Level: h = 0.05 cm (range kept at 0.0375 cm), 5-10x cheaper than h = 0.025;
+    # B with the matched Hertz law, as its thesis repulsion runs away at h = 0.05 cm (see second_resolution).
+    # jitter 0.01 cm = R/10, below the bound of every case run (A, E 0.0146 cm; B with Hertz 0.02 cm).
+    ensembles:
+      cases: [A, B, E]
+      members: 5
+      first_seed: 1
+      jitter_cm: 0.01
+      set: {dlm.h_cm: 0.05, dlm.collision.range_h: 0.75}
+      case_set:
+        B: {dlm.collision.model: hertz}
   smoke:
     description: pipeline check, h = R/2 = 0.05 cm, 0.03 s; event times scaled into the short run
     results: results/smoke
@@ -86,3 +102,8 @@ profiles:
       cases: [A]
       set: {dlm.collision.model: hertz}
       second_resolution_cases: [A]
+    # 3 members of case A at the profile's own settings (the smoke run of A is their lattice twin)
+    ensembles:
+      cases: [A]
+      members: 3
+      jitter_cm: 0.01

@@ -84,6 +84,26 @@ properties:
               type: array
               items: {type: string}
               description: cases also run with the matched law at second_resolution.dlm (dlm-hertz-res2)
+        ensembles:
+          type: object
+          description: initial-condition ensembles, run into <results>/<sim>-ens/<case>/s<seed>/ (docs/ensembles.md)
+          additionalProperties: false
+          required: [cases, members, jitter_cm]
+          properties:
+            cases: {type: array, minItems: 1, uniqueItems: true, items: {type: string}}
+            members: {type: integer, minimum: 2, description: seeds first_seed .. first_seed + members - 1}
+            first_seed: {type: integer, minimum: 0, default: 1}
+            jitter_cm:
+              type: number
+              exclusiveMinimum: 0
+              description: bound of the uniform displacement of each centre component (cm)
+            set:
+              $ref: "#/$defs/set"
+              description: keys applied to every member and to its unperturbed twin (<sim>-ens/<case>/lattice)
+            case_set:
+              type: object
+              description: per case, keys added to `set`
+              additionalProperties: {$ref: "#/$defs/set"}
 $defs:
   set:
     type: object

@@ -103,7 +103,7 @@ rule walls:
 
 rule index:
     input:
-        figures=all_figures(),
+        figures=all_figures() + ENS_FIGURES,
         summary=f"{RES}/summary.csv",
         claims=f"{RES}/claims.csv",
         walls=walls_tables(),

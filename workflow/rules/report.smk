@@ -32,6 +32,7 @@ rule report:
         summary=f"{RES}/summary.csv",
         walls=walls_tables(),
         runs=[f for s in SIMULATORS for c in CASES for f in run_files(s, c)],
+        ensemble=ENS_OUTPUTS,
         readme="README.md",
     output:
         md=f"{RES}/report.md",
