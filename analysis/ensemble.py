@@ -14,10 +14,11 @@ ensemble adds no settings, else ``<sim>-ens/<case>/lattice/``).  Definitions (do
 * decorrelation time: first output time at which the RMS separation of the same particle in two
   members (over particles and member pairs, minimum image) reaches the particle radius R: from then
   on neighbours and contacts differ between members, so trajectories are compared in distribution;
-* symmetry breaking: the standard deviation over particles of their y velocities (square root of
-  the variance) against the lattice run's largest value over the whole run (its floor: round-off
-  for dlm, solver tolerances for cfddem); broken when a member exceeds 10 x that floor (and
-  1e-12 cm/s);
+* symmetry breaking: the slug's mean y velocity, held at round-off by the lattice's mirror symmetry
+  across y in the lattice run (its largest |value| there is the floor: round-off for dlm, solver
+  tolerances for cfddem); a member is broken from the first time it exceeds 10 x that floor (and
+  1e-12 cm/s) (the first output time above it).  Beside it the spread over particles of their y velocities (square root of the
+  variance), which the grid already makes non-zero in the lattice run: members' against lattice's;
 * statistical band of a single trajectory's steady speed: t_{0.975, n-1} x std (95 % half-width of
   one draw), combined with the numerical band of compare.json (Richardson, space + time) by root
   sum of squares; dlm and cfddem means compared by Welch's two-sample t-test.
@@ -162,15 +163,16 @@ def separation(runs, times, box_cm, periodic) -> np.ndarray:
     return np.sqrt(acc / n) if n else np.full(len(times), math.nan)
 
 
-def first_time_above(t, y, threshold) -> float:
-    """First time y >= threshold (linear interpolation between samples); nan if never."""
+def first_time_above(t, y, threshold, interpolate=True) -> float:
+    """First time y >= threshold (linear interpolation between samples, or the first output time at
+    or above it); nan if never."""
     t, y = np.asarray(t, float), np.asarray(y, float)
     k = np.nonzero(y >= threshold)[0]
     if len(k) == 0:
         return math.nan
     k = k[0]
-    if k == 0:
-        return float(t[0])
+    if k == 0 or not interpolate:
+        return float(t[k])
     return float(t[k - 1] + (threshold - y[k - 1]) / (y[k] - y[k - 1]) * (t[k] - t[k - 1]))
 
 
@@ -182,24 +184,34 @@ def vy_spread(run) -> tuple[np.ndarray, np.ndarray]:
 
 
 def symmetry_breaking(members, lattice) -> dict:
-    """When and how much the y-velocity spread of the members rises above the lattice run's floor."""
-    _, floor_series = vy_spread(lattice)
-    floor = float(np.nanmax(floor_series)) if len(floor_series) else 0.0
+    """When and how much the members leave the lattice's symmetry.  Order parameter: the slug's mean y
+    velocity, which the lattice's mirror symmetry across y holds at round-off in the lattice run (its
+    largest |value| there is the floor); a member is broken from the first time |mean v_y| exceeds
+    SYMMETRY_FACTOR x floor (and SYMMETRY_ABS_CM_S).  Also the spread over particles of v_y (the square
+    root of their variance), which the grid already makes non-zero in the lattice run: members' peak
+    against the lattice's."""
+    floor = float(np.abs(lattice.slug["vel_y_cm_s"].to_numpy(float)).max())
     threshold = max(SYMMETRY_FACTOR * floor, SYMMETRY_ABS_CM_S)
-    t_break, end, peak = [], [], []
+    _, lat_spread = vy_spread(lattice)
+    lat_spread = float(np.nanmax(lat_spread)) if len(lat_spread) else 0.0
+    t_break, peak, spread = [], [], []
     for m in members:
-        t, s = vy_spread(m)
-        t_break.append(first_time_above(t, s, np.nextafter(threshold, math.inf)))
-        end.append(float(s[-1]))
-        peak.append(float(np.nanmax(s)))
+        t, v = m.slug["t_s"].to_numpy(float), np.abs(m.slug["vel_y_cm_s"].to_numpy(float))
+        # the first output above: a jump from 0 at rest gives no meaningful time in between
+        t_break.append(first_time_above(t, v, np.nextafter(threshold, math.inf), interpolate=False))
+        peak.append(float(v.max()))
+        spread.append(float(np.nanmax(vy_spread(m)[1])))
     tb = np.asarray(t_break, float)
+    some = bool(np.isfinite(tb).any())
     return {"lattice_floor_cm_s": floor, "threshold_cm_s": threshold,
             "members_broken": int(np.isfinite(tb).sum()), "members": len(members),
-            "t_break_median_s": float(np.nanmedian(tb)) if np.isfinite(tb).any() else math.nan,
-            "t_break_min_s": float(np.nanmin(tb)) if np.isfinite(tb).any() else math.nan,
-            "t_break_max_s": float(np.nanmax(tb)) if np.isfinite(tb).any() else math.nan,
-            "spread_end_mean_cm_s": float(np.mean(end)), "spread_peak_mean_cm_s": float(np.mean(peak)),
-            "growth_over_floor": float(np.mean(peak) / floor) if floor > 0 else math.inf}
+            "t_break_median_s": float(np.nanmedian(tb)) if some else math.nan,
+            "t_break_min_s": float(np.nanmin(tb)) if some else math.nan,
+            "t_break_max_s": float(np.nanmax(tb)) if some else math.nan,
+            "peak_mean_vy_cm_s": float(np.mean(peak)),
+            "growth_over_floor": float(np.mean(peak) / floor) if floor > 0 else math.inf,
+            "lattice_vy_spread_cm_s": lat_spread, "members_vy_spread_cm_s": float(np.mean(spread)),
+            "vy_spread_ratio": float(np.mean(spread) / lat_spread) if lat_spread > 0 else math.inf}
 
 
 # ---------------------------------------------------------------------------------------------
@@ -344,25 +356,29 @@ def fig_envelope(groups: dict, path):
 
 
 def fig_decorrelation(groups: dict, result_case: dict, path):
-    """Member separation vs t (decorrelation at R) and the y-velocity spread of members and lattice."""
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.6))
+    """Member separation vs t (decorrelation at R), the slug's |mean y velocity| (symmetry breaking,
+    threshold dashed) and the spread of the particles' y velocities, members (thin) and lattice (dotted)."""
+    fig, (a1, a2, a3) = plt.subplots(1, 3, figsize=(13, 3.6))
+    pos = lambda y: np.where(np.asarray(y, float) > 0, y, np.nan)     # log axes: leave exact zeros out
     for sim, (members, lattice) in groups.items():
         col = COLOURS.get(sim)
         tr = result_case["ensembles"][sim]["trajectories"]
-        D = np.asarray(tr["separation_cm"], float)
-        a1.semilogy(tr["t_s"], np.where(D > 0, D, np.nan), color=col, label=sim)
+        a1.semilogy(tr["t_s"], pos(tr["separation_cm"]), color=col, label=sim)
         for k, m in enumerate(members):
-            t, s = vy_spread(m)
-            a2.semilogy(t, np.where(s > 0, s, np.nan), color=col, lw=0.6, alpha=0.7,
-                        label=f"{sim} members" if k == 0 else None)
-        t, s = vy_spread(lattice)
-        a2.semilogy(t, np.where(s > 0, s, np.nan), color=col, lw=1.8, ls=":", label=f"{sim} lattice")
+            lab = f"{sim} members" if k == 0 else None
+            a2.semilogy(m.slug["t_s"], pos(np.abs(m.slug["vel_y_cm_s"])), color=col, lw=0.6, alpha=0.7, label=lab)
+            a3.semilogy(*vy_spread(m)[:1], pos(vy_spread(m)[1]), color=col, lw=0.6, alpha=0.7, label=lab)
+        a2.semilogy(lattice.slug["t_s"], pos(np.abs(lattice.slug["vel_y_cm_s"])), color=col, lw=1.8, ls=":",
+                    label=f"{sim} lattice")
+        a3.semilogy(vy_spread(lattice)[0], pos(vy_spread(lattice)[1]), color=col, lw=1.8, ls=":",
+                    label=f"{sim} lattice")
         a2.axhline(result_case["ensembles"][sim]["symmetry"]["threshold_cm_s"], color=col, lw=0.8, ls="--")
     R = next(iter(result_case["ensembles"].values()))["trajectories"]["threshold_cm"]
     a1.axhline(R, color="k", ls="--", lw=0.8, label=f"R = {R:g} cm")
     a1.set_ylabel("RMS member separation of a particle (cm)")
-    a2.set_ylabel("std of particle y velocities (cm/s)")
-    for ax in (a1, a2):
+    a2.set_ylabel("|mean y velocity of the slug| (cm/s)")
+    a3.set_ylabel("std over particles of v_y (cm/s)")
+    for ax in (a1, a2, a3):
         ax.set_xlabel("t (s)")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
@@ -440,14 +456,19 @@ def report_section(results, rel) -> list[str]:
                         f"{_f(tr['decorrelation_time_s']) or 'not reached'} | {_f(sy['lattice_floor_cm_s'])} | "
                         f"{sy['members_broken']}/{sy['members']} | {_f(sy['t_break_median_s'])} "
                         f"({_f(sy['t_break_min_s'])} .. {_f(sy['t_break_max_s'])}) | "
-                        f"{_f(sy['spread_peak_mean_cm_s'])} | {_f(sy['growth_over_floor'])} |")
+                        f"{_f(sy['peak_mean_vy_cm_s'])} | {_f(sy['growth_over_floor'])} | "
+                        f"{_f(sy['lattice_vy_spread_cm_s'])} | {_f(sy['members_vy_spread_cm_s'])} |")
     md += ["Decorrelation: RMS distance of the same particle in two members (start, end of the run) and the "
            "first time it reaches R (from then on trajectories are compared in distribution, not curve by "
-           "curve). Symmetry breaking: standard deviation over particles of their y velocities; *floor* = its "
-           "largest value in the lattice run; broken = above 10 × floor; time (median, range over members), "
-           "the members' mean peak and its ratio to the floor.\n",
+           "curve). Symmetry breaking: the slug's mean y velocity, which the lattice's mirror symmetry in y "
+           "holds at round-off in the lattice run (*floor* = its largest |value| there); broken = above "
+           "10 × floor (and 1e-12 cm/s): first output time above it (median, range over members), the members' mean peak |v_y| and "
+           "its ratio to the floor; last two columns: the largest spread (standard deviation) over particles of "
+           "their y velocities in the lattice run (non-zero: the grid is not aligned with the rows) and in the "
+           "members (mean).\n",
            "| case | method | separation t=0 (cm) | separation end (cm) | decorrelation time (s) | floor (cm/s) | "
-           "broken | time broken (s) | peak spread (cm/s) | peak / floor |", "|" + "---|" * 10] + rows + [""]
+           "broken | time broken (s) | peak mean v_y (cm/s) | peak / floor | v_y spread lattice (cm/s) | "
+           "v_y spread members (cm/s) |", "|" + "---|" * 12] + rows + [""]
     rows = []
     for case, res in r["cases"].items():
         w = res.get("welch")

@@ -125,23 +125,26 @@ def test_decorrelation_time_of_exponential_separation():
 
 
 def test_symmetry_breaking_time_and_growth():
-    """Lattice: y velocities at round-off (1e-16 cm/s); a member starting at rest whose spread then
-    grows as 1e-10 exp(t/0.05): 10 x the floor is below the absolute level 1e-12 cm/s, which it
-    passes between the first two outputs (linear interpolation); its peak / floor is s(end) / 1e-16."""
+    """Lattice: mean y velocity at round-off (1e-16 cm/s); a member starting at rest whose mean y velocity
+    then grows as 1e-10 exp(t/0.05): 10 x the floor is below the absolute level 1e-12 cm/s, which it
+    is above at the first output after t = 0; its peak / floor is s(end) / 1e-16.
+    The particles' spread is half the mean in both runs, so its ratio is the same."""
     t = np.linspace(0, 0.5, 101)
     X = np.repeat(CASE_X[None], len(t), 0)
+    alt = 1 + 0.5 * np.array([1, -1, 1, -1, 1, -1, 1, -1])
     V_lat = np.zeros_like(X)
-    V_lat[:, :, 1] = 1e-16 * np.array([1, -1, 1, -1, 1, -1, 1, -1])
+    V_lat[:, :, 1] = 1e-16 * alt
     s = 1e-10 * np.exp(t / 0.05)
+    s[0] = 0.0                                                # at rest at t = 0
     V = np.zeros_like(X)
-    V[:, :, 1] = s[:, None] * np.array([1, -1, 1, -1, 1, -1, 1, -1])
-    V[0] = 0.0                                                # at rest at t = 0
+    V[:, :, 1] = s[:, None] * alt
     r = ens.symmetry_breaking([make_run(t, X, V)], make_run(t, X, V_lat))
     assert r["lattice_floor_cm_s"] == pytest.approx(1e-16)
     assert r["threshold_cm_s"] == ens.SYMMETRY_ABS_CM_S          # 10 x 1e-16 is below the absolute level
     assert r["members_broken"] == 1
-    assert r["t_break_median_s"] == pytest.approx(t[1] * 1e-12 / s[1], rel=1e-9)
+    assert r["t_break_median_s"] == t[1]
     assert r["growth_over_floor"] == pytest.approx(s[-1] / 1e-16, rel=1e-9)
+    assert r["vy_spread_ratio"] == pytest.approx(s[-1] / 1e-16, rel=1e-9)
     # a member that stays at the floor is not broken
     r = ens.symmetry_breaking([make_run(t, X, V_lat)], make_run(t, X, V_lat))
     assert r["members_broken"] == 0 and math.isnan(r["t_break_median_s"])

@@ -16,18 +16,26 @@ def ens_sets(case):
     return dict(ENS.get("set") or {}, **(ENS.get("case_set") or {}).get(case, {}))
 
 
+def ens_level_sets(case):
+    """The ensemble's keys that change the run's settings (not the positions' jitter)."""
+    return {k: v for k, v in ens_sets(case).items() if not k.startswith("particles.arrangement.")}
+
+
 def ens_run_dir(sim, case, member):
     """Run directory of a member ('s<seed>') or of the unperturbed twin ('lattice')."""
-    if member == "lattice" and not ens_sets(case):
+    if member == "lattice" and not ens_level_sets(case):
         return f"{RES}/{sim}/{case}"
     return f"{RES}/{sim}-ens/{case}/{member}"
 
 
 def ens_overrides(case, member):
-    sets = dict(ens_sets(case))
-    if member != "lattice":
-        sets.update({"particles.arrangement.jitter_cm": float(ENS["jitter_cm"]),
-                     "particles.arrangement.seed": int(member[1:])})
+    """`key=value` overrides of a member (jitter_cm, seed, then the ensemble's keys: case_set may give a
+    case its own jitter_cm) or of the twin (the ensemble's keys without the jitter)."""
+    sets = {"particles.arrangement.jitter_cm": float(ENS["jitter_cm"])}
+    sets.update(ens_sets(case))
+    sets["particles.arrangement.seed"] = int(member[1:]) if member != "lattice" else 0
+    if member == "lattice":
+        sets = ens_level_sets(case)
     return case_overrides(f"cases/{case}.yaml", {"set": sets})
 
 
