@@ -478,7 +478,8 @@ def report_section(results, rel) -> list[str]:
     if rows:
         md += ["Ensemble steady speeds of the two methods compared in distribution (Welch's two-sample t-test, "
                "unequal variances):\n",
-               "| case | difference of means | 95 % CI (cm/s) | t | df | p |", "|" + "---|" * 6] + rows + [""]
+               "| case | methods | difference of means (cm/s) | its 95 % CI (cm/s) | t | df | p |",
+               "|" + "---|" * 7] + rows + [""]
     rows = []
     for case, res in r["cases"].items():
         for b in res["bands"]:
