@@ -154,3 +154,16 @@ def test_dlm_and_cfddem_start_from_the_same_positions(dlm_run, tmp_path):
     assert np.abs(X_cfd - X_dlm).max() < 1e-10
     info = json.loads((tmp_path / "run.json").read_text())
     assert info["positions_sha256"] == json.loads((dlm_out / "run.json").read_text())["positions_sha256"]
+
+
+@pytest.mark.parametrize("module", ["dlm.cli", "cfddem"])
+def test_simulators_refuse_a_bad_jitter_and_write_nothing(module, tmp_path):
+    import subprocess
+    import sys
+    out = tmp_path / "run"
+    r = subprocess.run([sys.executable, "-m", module, "run", str(A), "--out", str(out),
+                        "--set", "particles.arrangement.jitter_cm=0.05"], capture_output=True, text=True,
+                       cwd=ROOT, timeout=120)
+    assert r.returncode != 0 and not out.exists()
+    lines = [ln for ln in r.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1 and "'particles.arrangement.jitter_cm' = 0.05 cm: too large" in lines[0]
