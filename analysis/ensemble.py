@@ -2,8 +2,8 @@
 
 Each member is an ordinary run directory (``<results>/<sim>-ens/<case>/s<seed>/``) of the case with
 ``particles.arrangement.jitter_cm`` and ``seed`` set (slugflow.case.particle_positions); the
-*lattice* run is the unperturbed case at the ensemble's own settings (the production run when the
-ensemble adds no settings, else ``<sim>-ens/<case>/lattice/``).  Definitions (docs/ensembles.md):
+*lattice* run is the unperturbed case at the ensemble's own settings (a run the profile makes anyway
+when one has those settings, e.g. dlm-res2, else ``<sim>-ens/<case>/lattice/``).  Definitions (docs/ensembles.md):
 
 * per metric (METRICS: those of analysis.claims and analysis.compare): members n, mean, std (n - 1),
   95 % confidence interval of the mean, mean +- t_{0.975, n-1} std / sqrt(n) (Student t);
@@ -241,9 +241,10 @@ def analyse_ensemble(members, lattice, production=None) -> dict:
            "jitter_cm": members[0].case["particles"]["arrangement"].get("jitter_cm") if members else None,
            "seeds": [r.case["particles"]["arrangement"].get("seed") for r in members],
            "positions_sha256": [r.info.get("positions_sha256") for r in members],
+           # what the ensemble adds: its members, and its twin when no run of the profile could serve
            "wall_time_s": float(sum(r.info.get("wall_time_s") or 0 for r in members)
-                                + (lattice.info.get("wall_time_s") or 0
-                                   if production is None or lattice.path != production.path else 0)),
+                                + (lattice.info.get("wall_time_s") or 0 if lattice.path.parent.parent.name.endswith("-ens")
+                                   else 0)),
            "values": {k: [m[k] for m in per_member] for k in METRICS}, "metrics": {}}
     for k in METRICS:
         d = describe(out["values"][k])
@@ -494,7 +495,8 @@ def report_section(results, rel) -> list[str]:
            "| case | method | production speed | numerical | statistical | total | agree (numerical) | "
            "agree (total) |", "|" + "---|" * 8] + rows + [""]
     wall = sum(e["wall_time_s"] for res in r["cases"].values() for e in res["ensembles"].values())
-    md.append(f"Wall time of the ensemble runs (members and their own lattice runs): {wall:.0f} s.\n")
+    md.append(f"Wall time the ensembles add (members, and lattice twins no run of the profile could serve): "
+              f"{wall:.0f} s.\n")
     for case, res in r["cases"].items():
         md += [f"![case {case}: ensemble envelopes]({rel(Path(res['figures'][0]))})",
                f"![case {case}: decorrelation and symmetry breaking]({rel(Path(res['figures'][1]))})"]

@@ -20,8 +20,9 @@ def test_dry_run_plans_the_ensembles(profile, prefix, tmp_path):
     assert r.returncode == 0, r.stderr
     out = r.stdout + r.stderr
     ens = CONFIG["profiles"][profile]["ensembles"]
-    twins = 1 if ens.get("set") else 0            # without extra settings the production run is the twin
-    n = len(ens["cases"]) * len(SIMULATORS) * (ens["members"] + twins)
+    # the unperturbed twins: runs of the profile with the same settings where there are, else <sim>-ens/<case>/lattice
+    twins = {line.split("results/")[-1] for line in out.splitlines() if "-ens/" in line and "/lattice/slug.csv" in line}
+    n = len(ens["cases"]) * len(SIMULATORS) * ens["members"] + len(twins)
     assert any(line.split()[:2] == ["ensemble_run", str(n)] for line in out.splitlines()), out[-3000:]
     assert any(line.split()[:2] == ["ensemble", "1"] for line in out.splitlines())
     first, case = ens.get("first_seed", 1), ens["cases"][0]

@@ -21,10 +21,27 @@ def ens_level_sets(case):
     return {k: v for k, v in ens_sets(case).items() if not k.startswith("particles.arrangement.")}
 
 
+def _profile_runs(sim):
+    """Run directory name -> (its extra keys, its cases) of the profile's own runs of sim."""
+    out = {sim: ({}, CASES)}
+    if sim in RES2_SIMS:
+        out[f"{sim}-res2"] = (RES2[sim]["set"], RES2_LEVEL_CASES[sim])
+    if sim == "dlm":
+        for d, cases in (("dlm-dt2", DT2_CASES), ("dlm-hertz", HERTZ_CASES), ("dlm-hertz-res2", HERTZ2_CASES)):
+            if cases:
+                out[d] = (DLM_VARIANTS[d]["set"], cases)
+    return out
+
+
 def ens_run_dir(sim, case, member):
-    """Run directory of a member ('s<seed>') or of the unperturbed twin ('lattice')."""
-    if member == "lattice" and not ens_level_sets(case):
-        return f"{RES}/{sim}/{case}"
+    """Run directory of a member ('s<seed>') or of the unperturbed twin ('lattice'): a run the profile
+    makes anyway when one has the same settings (cfddem ignores dlm.* keys), else <sim>-ens/<case>/lattice."""
+    if member == "lattice":
+        want = {k: v for k, v in ens_level_sets(case).items() if not (sim == "cfddem" and k.startswith("dlm."))}
+        base = dict(PROF.get("set") or {})
+        for d, (sets, cases) in _profile_runs(sim).items():
+            if case in cases and dict(base, **sets) == dict(base, **want):
+                return f"{RES}/{d}/{case}"
     return f"{RES}/{sim}-ens/{case}/{member}"
 
 
