@@ -217,8 +217,19 @@ def symmetry_breaking(members, lattice) -> dict:
 # ---------------------------------------------------------------------------------------------
 # one ensemble and all of them
 # ---------------------------------------------------------------------------------------------
+_RUN_METRICS = {}
+
+
+def _run_metrics(run) -> dict:
+    """analysis.metrics.run_metrics, once per run directory."""
+    key = str(Path(run.path).resolve())
+    if key not in _RUN_METRICS:
+        _RUN_METRICS[key] = run_metrics(run)
+    return _RUN_METRICS[key]
+
+
 def _metrics(run) -> dict:
-    m = run_metrics(run)
+    m = _run_metrics(run)
     out = {}
     for name, get in METRICS.items():
         try:
@@ -291,10 +302,37 @@ def band_table(ens: dict, compare_json=None) -> list[dict]:
     return list(rows.values())
 
 
+def claims_over_members(members: dict, lattice: dict) -> list[dict]:
+    """The thesis claims (analysis.claims) evaluated on each member's metrics, member k of every case
+    together (members of different cases are independent draws), and on the lattice runs: per claim row
+    with numeric values, the statistics of its value over the members, the lattice's value, and in how
+    many members the claim holds.  members: case -> [run_metrics dicts]; lattice: case -> run_metrics."""
+    from .claims import evaluate
+    n = min(len(v) for v in members.values())
+    key = lambda r: (r["claim"], r["cases"], r["metric"])
+    per_member = [{key(r): r for r in evaluate({c: ms[k] for c, ms in members.items()})} for k in range(n)]
+    out = []
+    for lr in evaluate(lattice):
+        if not all(c in members for c in lr["cases"].split(" vs ")):
+            continue
+        rows = [pm[key(lr)] for pm in per_member if key(lr) in pm]
+        vals = [r["value"] for r in rows]
+        if not vals or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in vals):
+            continue
+        d = describe([float(v) for v in vals])
+        lat = lr["value"] if isinstance(lr["value"], (int, float)) else math.nan
+        d.update(claim=lr["claim"], cases=lr["cases"], metric=lr["metric"], expected=lr["expected"],
+                 thesis_lattice_value=lat, inside_ensemble=inside_ensemble(lat, d), lattice_holds=lr["holds"],
+                 members_hold=sum(r["holds"] == "yes" for r in rows), members_judged=sum(r["holds"] != "n/a" for r in rows))
+        out.append(d)
+    return out
+
+
 def analyse(spec: dict) -> dict:
     """spec: {"cases": {case: {sim: {"members": [dirs], "lattice": dir, "production": dir|None},
     "compare": compare.json|None}}} (written by workflow/rules/ensemble.smk)."""
-    out = {"cases": {}}
+    out = {"cases": {}, "claims": {}}
+    member_metrics, lattice_metrics = {}, {}
     for case, entry in spec["cases"].items():
         ens = {}
         for sim, d in entry.items():
@@ -304,12 +342,16 @@ def analyse(spec: dict) -> dict:
             lattice = load_run(d["lattice"])
             prod = load_run(d["production"]) if d.get("production") else None
             ens[sim] = analyse_ensemble(members, lattice, prod)
+            member_metrics.setdefault(sim, {})[case] = [_run_metrics(r) for r in members]
+            lattice_metrics.setdefault(sim, {})[case] = _run_metrics(lattice)
         res = {"ensembles": ens, "bands": band_table(ens, entry.get("compare"))}
         if len(ens) == 2:
             (sa, a), (sb, b) = ens.items()
             res["welch"] = dict(welch(a["values"][STEADY_SPEED], b["values"][STEADY_SPEED]),
                                 a=sa, b=sb, metric=STEADY_SPEED)
         out["cases"][case] = res
+    for sim, mm in member_metrics.items():
+        out["claims"][sim] = claims_over_members(mm, lattice_metrics[sim])
     return out
 
 
@@ -319,6 +361,10 @@ def csv_rows(result: dict) -> pd.DataFrame:
         for sim, e in res["ensembles"].items():
             for k, d in e["metrics"].items():
                 rows.append({"simulator": sim, "case": case, "metric": k, **{c: d[c] for c in CSV_COLUMNS[3:]}})
+    for sim, claims in result.get("claims", {}).items():
+        for d in claims:
+            rows.append({"simulator": sim, "case": d["cases"], "metric": f"claim {d['claim']}: {d['metric']}",
+                         **{c: d[c] for c in CSV_COLUMNS[3:]}})
     return pd.DataFrame(rows, columns=CSV_COLUMNS)
 
 
@@ -494,6 +540,18 @@ def report_section(results, rel) -> list[str]:
            "methods' bands, with the numerical bands only and with the totals.\n",
            "| case | method | production speed | numerical | statistical | total | agree (numerical) | "
            "agree (total) |", "|" + "---|" * 8] + rows + [""]
+    rows = []
+    for sim, claims in (r.get("claims") or {}).items():
+        for d in claims:
+            rows.append(f"| {d['claim']} | {d['cases']} | {sim} | {d['metric']} | {d['expected']} | {_f(d['mean'])} | "
+                        f"{_f(d['ci95_low'])} .. {_f(d['ci95_high'])} | {_f(d['thesis_lattice_value'])} | "
+                        f"{d['inside_ensemble']} | {d['members_hold']}/{d['members_judged']} | {d['lattice_holds']} |")
+    if rows:
+        md += ["Thesis claims over the ensembles (claims with a numeric value whose cases all ran as ensembles; member "
+               "k of each case together): the value's mean and 95 % CI over the members, the lattice runs' value, "
+               "and in how many members the claim holds against whether it holds for the lattice runs.\n",
+               "| claim | cases | method | metric | expected | mean | 95 % CI | lattice | inside | holds in members | "
+               "holds for lattice |", "|" + "---|" * 11] + rows + [""]
     wall = sum(e["wall_time_s"] for res in r["cases"].values() for e in res["ensembles"].values())
     md.append(f"Wall time the ensembles add (members, and lattice twins no run of the profile could serve): "
               f"{wall:.0f} s.\n")

@@ -182,7 +182,11 @@ def test_whole_ensemble_outputs(tmp_path):
                              tmp_path / "ensemble")
     df = pd.read_csv(tmp_path / "ensemble.csv", keep_default_na=False, na_values=[""])
     assert list(df.columns) == ens.CSV_COLUMNS
-    assert set(df["metric"]) == set(ens.METRICS) and len(df) == 2 * len(ens.METRICS)
+    per_case = df[~df["metric"].str.startswith("claim ")]
+    assert set(per_case["metric"]) == set(ens.METRICS) and len(per_case) == 2 * len(ens.METRICS)
+    # claim 1's rise of the bottom layer (the only numeric claim of case A alone), both methods
+    claims = df[df["metric"].str.startswith("claim 1: rise in x of the bottom layer")]
+    assert len(claims) == 2 and set(claims["case"]) == {"A"}
     row = df[(df.simulator == "dlm") & (df.metric == "slug_speed_steady_cm_s")].iloc[0]
     # each member's steady speed is its layer speed (tau = 0.002 s << the 0.05 s window): exp(-75) ~ 0
     assert row["members"] == 5 and row["mean"] == pytest.approx(12.0, rel=1e-9)
@@ -211,3 +215,17 @@ def test_whole_ensemble_outputs(tmp_path):
 
 def test_no_ensemble_no_section(tmp_path):
     assert ens.report_section(tmp_path, str) == []
+
+
+def test_claims_over_members_pair_member_k_of_each_case():
+    """Claim 5 (U_E / U_A < 1) on three members: ratios 0.5, 0.9, 1.2 -> holds in 2 of 3; the lattice's
+    ratio -2 lies outside the members' prediction interval 0.867 +- t(0.975, 2) 0.351 sqrt(4/3) = +- 1.75."""
+    def m(u):
+        return {"slug_speed_steady_cm_s": u, "com_up_change_cm": 0.0, "gradient_dyn_cm3": 100.0, "phases": []}
+    members = {"A": [m(10.0), m(10.0), m(10.0)], "E": [m(5.0), m(9.0), m(12.0)]}
+    rows = ens.claims_over_members(members, {"A": m(10.0), "E": m(-20.0)})
+    r = next(d for d in rows if d["cases"] == "E vs A" and d["metric"].startswith("U_E / U_A"))
+    assert r["members"] == 3 and r["mean"] == pytest.approx((0.5 + 0.9 + 1.2) / 3)
+    assert r["members_hold"] == 2 and r["members_judged"] == 3 and r["lattice_holds"] == "yes"
+    assert r["thesis_lattice_value"] == -2.0 and r["inside_ensemble"] == "no"
+    assert all(d["cases"] in ("A", "E", "E vs A") for d in rows)     # B, C, D, F, G claims left out
