@@ -303,8 +303,8 @@ def band_table(ens: dict, compare_json=None) -> list[dict]:
 
 
 def claims_over_members(members: dict, lattice: dict) -> list[dict]:
-    """The thesis claims (analysis.claims) evaluated on each member's metrics, member k of every case
-    together (members of different cases are independent draws), and on the lattice runs: per claim row
+    """The thesis claims across cases (analysis.claims: ratios and differences, e.g. U_B / U_A)
+    evaluated on each member's metrics, member k of every case together (members of different cases are independent draws), and on the lattice runs: per claim row
     with numeric values, the statistics of its value over the members, the lattice's value, and in how
     many members the claim holds.  members: case -> [run_metrics dicts]; lattice: case -> run_metrics."""
     from .claims import evaluate
@@ -313,7 +313,9 @@ def claims_over_members(members: dict, lattice: dict) -> list[dict]:
     per_member = [{key(r): r for r in evaluate({c: ms[k] for c, ms in members.items()})} for k in range(n)]
     out = []
     for lr in evaluate(lattice):
-        if not all(c in members for c in lr["cases"].split(" vs ")):
+        cases = lr["cases"].split(" vs ")
+        # claims of one case are per-case metrics already (METRICS, unrounded: claims rounds some values)
+        if len(cases) < 2 or not all(c in members for c in cases):
             continue
         rows = [pm[key(lr)] for pm in per_member if key(lr) in pm]
         vals = [r["value"] for r in rows]
@@ -547,7 +549,8 @@ def report_section(results, rel) -> list[str]:
                         f"{_f(d['ci95_low'])} .. {_f(d['ci95_high'])} | {_f(d['thesis_lattice_value'])} | "
                         f"{d['inside_ensemble']} | {d['members_hold']}/{d['members_judged']} | {d['lattice_holds']} |")
     if rows:
-        md += ["Thesis claims over the ensembles (claims with a numeric value whose cases all ran as ensembles; member "
+        md += ["Thesis claims across cases over the ensembles (claims with a numeric value whose cases all ran as "
+               "ensembles; member "
                "k of each case together): the value's mean and 95 % CI over the members, the lattice runs' value, "
                "and in how many members the claim holds against whether it holds for the lattice runs.\n",
                "| claim | cases | method | metric | expected | mean | 95 % CI | lattice | inside | holds in members | "

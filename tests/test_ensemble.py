@@ -184,9 +184,7 @@ def test_whole_ensemble_outputs(tmp_path):
     assert list(df.columns) == ens.CSV_COLUMNS
     per_case = df[~df["metric"].str.startswith("claim ")]
     assert set(per_case["metric"]) == set(ens.METRICS) and len(per_case) == 2 * len(ens.METRICS)
-    # claim 1's rise of the bottom layer (the only numeric claim of case A alone), both methods
-    claims = df[df["metric"].str.startswith("claim 1: rise in x of the bottom layer")]
-    assert len(claims) == 2 and set(claims["case"]) == {"A"}
+    assert len(per_case) == len(df)     # claims across cases need two ensemble cases (one here)
     row = df[(df.simulator == "dlm") & (df.metric == "slug_speed_steady_cm_s")].iloc[0]
     # each member's steady speed is its layer speed (tau = 0.002 s << the 0.05 s window): exp(-75) ~ 0
     assert row["members"] == 5 and row["mean"] == pytest.approx(12.0, rel=1e-9)
@@ -228,4 +226,4 @@ def test_claims_over_members_pair_member_k_of_each_case():
     assert r["members"] == 3 and r["mean"] == pytest.approx((0.5 + 0.9 + 1.2) / 3)
     assert r["members_hold"] == 2 and r["members_judged"] == 3 and r["lattice_holds"] == "yes"
     assert r["thesis_lattice_value"] == -2.0 and r["inside_ensemble"] == "no"
-    assert all(d["cases"] in ("A", "E", "E vs A") for d in rows)     # B, C, D, F, G claims left out
+    assert {d["cases"] for d in rows} == {"E vs A"}     # one-case claims are per-case metrics; B, F, G not run
