@@ -6,7 +6,8 @@ Each member is an ordinary run directory (``<results>/<sim>-ens/<case>/s<seed>/`
 when one has those settings, e.g. dlm-res2, else ``<sim>-ens/<case>/lattice/``).  Definitions (docs/ensembles.md):
 
 * per metric (METRICS: those of analysis.claims and analysis.compare): members n, mean, std (n - 1),
-  95 % confidence interval of the mean, mean +- t_{0.975, n-1} std / sqrt(n) (Student t);
+  95 % confidence interval of the mean, mean +- t_{0.975, n-1} std / sqrt(n) (Student t); the claims
+  across cases on member k of every case together (claims_over_members);
 * *inside_ensemble*: the lattice value lies in the 95 % prediction interval of one more member,
   mean +- t_{0.975, n-1} std sqrt(1 + 1/n) (normal members).  [min, max] of n members would hold a
   new member only with probability (n - 1)/(n + 1) (67 % for n = 5), flagging a third of legitimate
