@@ -350,6 +350,10 @@ def analyse(spec: dict) -> dict:
         res = {"ensembles": ens, "bands": band_table(ens, entry.get("compare"))}
         if len(ens) == 2:
             (sa, a), (sb, b) = ens.items()
+            # seed k of both methods must start from the same centres (slugflow.case.positions_digest)
+            ha, hb = a["positions_sha256"], b["positions_sha256"]
+            res["positions_match"] = (None if None in ha + hb or len(ha) != len(hb)
+                                      else all(x == y for x, y in zip(ha, hb)))
             res["welch"] = dict(welch(a["values"][STEADY_SPEED], b["values"][STEADY_SPEED]),
                                 a=sa, b=sb, metric=STEADY_SPEED)
         out["cases"][case] = res
@@ -556,6 +560,11 @@ def report_section(results, rel) -> list[str]:
                "and in how many members the claim holds against whether it holds for the lattice runs.\n",
                "| claim | cases | method | metric | expected | mean | 95 % CI | lattice | inside | holds in members | "
                "holds for lattice |", "|" + "---|" * 11] + rows + [""]
+    same = {case: res.get("positions_match") for case, res in r["cases"].items() if "positions_match" in res}
+    if same:
+        md.append("Seed by seed, both methods started from the same centres (positions_sha256 of run.json): "
+                  + ", ".join(f"{c} {'yes' if v else ('no' if v is False else 'n/a')}" for c, v in same.items())
+                  + ".\n")
     wall = sum(e["wall_time_s"] for res in r["cases"].values() for e in res["ensembles"].values())
     md.append(f"Wall time the ensembles add (members, and lattice twins no run of the profile could serve): "
               f"{wall:.0f} s.\n")

@@ -193,6 +193,7 @@ def test_whole_ensemble_outputs(tmp_path):
     assert row["thesis_lattice_value"] == pytest.approx(12.5) and row["inside_ensemble"] == "yes"
     other = df[(df.simulator == "cfddem") & (df.metric == "slug_speed_steady_cm_s")].iloc[0]
     assert other["inside_ensemble"] == "no"                        # 30 vs 20 +- 2.8 x 0.79 x 1.1
+    assert res["cases"]["A"]["positions_match"] is None        # the synthetic runs record no hash
     w = res["cases"]["A"]["welch"]
     assert w["difference"] == pytest.approx(-8.0) and w["p_value"] < 1e-3
     # separation: the jitters' (RMS sqrt(2) x 0.01 cm at t = 0), then the members drift apart along z by
