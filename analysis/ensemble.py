@@ -508,8 +508,9 @@ def report_section(results, rel) -> list[str]:
             tr, sy = e["trajectories"], e["symmetry"]
             rows.append(f"| {case} | {sim} | {_f(tr['separation_start_cm'])} | {_f(tr['separation_end_cm'])} | "
                         f"{_f(tr['decorrelation_time_s']) or 'not reached'} | {_f(sy['lattice_floor_cm_s'])} | "
-                        f"{sy['members_broken']}/{sy['members']} | {_f(sy['t_break_median_s'])} "
-                        f"({_f(sy['t_break_min_s'])} .. {_f(sy['t_break_max_s'])}) | "
+                        f"{sy['members_broken']}/{sy['members']} | "
+                        + (f"{_f(sy['t_break_median_s'])} ({_f(sy['t_break_min_s'])} .. {_f(sy['t_break_max_s'])})"
+                           if sy["members_broken"] else "never") + " | "
                         f"{_f(sy['peak_mean_vy_cm_s'])} | {_f(sy['growth_over_floor'])} | "
                         f"{_f(sy['lattice_vy_spread_cm_s'])} | {_f(sy['members_vy_spread_cm_s'])} |")
     md += ["Decorrelation: RMS distance of the same particle in two members (start, end of the run) and the "
