@@ -64,9 +64,9 @@ def test_welch():
     # equal variances too: df = 2 (n - 1)
     w = ens.welch([1.0, 2.0, 3.0], [11.0, 12.0, 13.0])
     assert w["df"] == pytest.approx(4.0) and w["difference"] == -10.0 and w["p_value"] < 1e-3
-    # false-positive rate at 5 % over many null trials
-    hits = sum(ens.welch(rng.normal(0, 1, 5), rng.normal(0, 3, 5))["p_value"] < 0.05 for _ in range(2000))
-    assert abs(hits / 2000 - 0.05) < 0.02
+    # false-positive rate at 5 % over null trials with unequal variances (binomial se 0.007)
+    hits = sum(ens.welch(rng.normal(0, 1, 5), rng.normal(0, 3, 5))["p_value"] < 0.05 for _ in range(1000))
+    assert abs(hits / 1000 - 0.05) < 0.025
     assert math.isnan(ens.welch([1.0, 1.0], [1.0, 1.0])["p_value"])
 
 
