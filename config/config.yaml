@@ -67,17 +67,16 @@ profiles:
     # first_seed + members - 1), run by each simulator into <results>/<sim>-ens/<case>/s<seed>/; statistics in
     # <results>/ensemble.csv and the report. `set` (after the profile's own) applies to both simulators' members
     # and to their unperturbed twin <sim>-ens/<case>/lattice/ (with no `set` the production run is the twin);
-    # case_set adds per-case keys. Level: h = 0.05 cm (range kept at 0.0375 cm), 5-10x cheaper than h = 0.025;
-    # B with the matched Hertz law, as its thesis repulsion runs away at h = 0.05 cm (see second_resolution).
-    # jitter 0.01 cm = R/10, below the bound of every case run (A, E 0.0146 cm; B with Hertz 0.02 cm).
+    # case_set adds per-case keys. Level: dlm at h = 0.05 cm (5-10x cheaper than h = 0.025) with the matched Hertz
+    # law: with the thesis repulsion at h = 0.05 cm a jittered A runs away (overlap > R/2 at t = 0.40 s, seed 1),
+    # as the lattice of B does (see second_resolution). Twins: dlm-hertz-res2 and the production cfddem runs.
+    # jitter 0.01 cm = R/10, below the bound of every case run (A, E 0.033 cm, B 0.02 cm with the Hertz law).
     ensembles:
       cases: [A, B, E]
       members: 5
       first_seed: 1
       jitter_cm: 0.01
-      set: {dlm.h_cm: 0.05, dlm.collision.range_h: 0.75}
-      case_set:
-        B: {dlm.collision.model: hertz}
+      set: {dlm.h_cm: 0.05, dlm.collision.range_h: 0.75, dlm.collision.model: hertz}
   smoke:
     description: pipeline check, h = R/2 = 0.05 cm, 0.03 s; event times scaled into the short run
     results: results/smoke
