@@ -174,7 +174,8 @@ class Runner:
             "simulator": "dlm", "status": "completed", "case": self.case,
             "git_revision": runio.git_revision(), "versions": runio.package_versions(),
             "grid": {"n": list(sim.grid.n), "h_cm": sim.grid.h, "walls": list(sim.grid.walls)},
-            "particles": len(sim.X), "positions_sha256": positions_digest(self.case), "threads": sim.workers,
+            "particles": len(sim.X), "threads": sim.workers,
+            "positions_sha256": positions_digest(self.case),      # slugflow.case: the same centres as cfddem's
             "wall_time_s": wall, "steps": sim.step_count,
             "ms_per_step": 1e3 * tot / nsteps,
             "substep_share": {k: (v / tot if tot else 0.0) for k, v in sim.timers.items()},
