@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from slugflow import runio
+from slugflow.case import positions_digest
 
 from .callbacks import (Every, FiniteValues, MinimumTimeStep, OverlapRunaway, OverlapStatistics,
                         TimeStepStatistics, new_statistics)
@@ -194,6 +195,7 @@ class Runner:
             "git_revision": runio.git_revision(), "versions": runio.package_versions(),
             "grid": {"n": list(sim.grid.n), "h_cm": sim.grid.h, "walls": list(sim.grid.walls)},
             "particles": len(sim.X), "threads": sim.workers,
+            "positions_sha256": positions_digest(self.case),      # slugflow.case: the same centres as cfddem's
             "wall_time_s": wall, "steps": sim.step_count,
             "ms_per_step": 1e3 * tot / nsteps,
             "substep_share": {k: (v / tot if tot else 0.0) for k, v in sim.timers.items()},
