@@ -36,6 +36,8 @@ if "cfddem" in SIMULATORS:
     include: "workflow/rules/cfddem.smk"
 
 
+include: "workflow/rules/regime_common.smk"
+include: "workflow/rules/regime.smk"
 include: "workflow/rules/report.smk"
 
 

@@ -193,6 +193,8 @@ def write_report(out, results, profile, readme, compare_csvs, claims_csv, figure
     if Path(summary_csv).exists():
         md.append(f"## {SECTIONS[2]}\n")
         md.append(md_table(pd.read_csv(summary_csv)) + "\n")
+    from .regime import report_section
+    md.append(report_section(results, rel))
     md.append(f"## {SECTIONS[3]}\n")
     md.append("Quoted from README.md (the tests in `tests/` check these; not recomputed by this pipeline).\n")
     md += readme_verification(readme) or ["README.md has no verification section."]

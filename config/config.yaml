@@ -62,6 +62,25 @@ profiles:
       cases: [A, A-duct, B, C, D, E, F, G]
       set: {dlm.collision.model: hertz}
       second_resolution_cases: [A, A-duct, B, C, D, E, F, G]
+    # the regime map's resolution (the "regime profile"; workflow/rules/regime.smk), replacing this
+    # profile's `set` for the sweep: dlm at h = R/2 = 0.05 cm (36 x 16 x 72 cells) with the matched Hertz
+    # contact (at this grid the thesis's repulsion lets the G = 200-400 spheres overlap past R/2: B, C, D
+    # above; measured for g98_G400_mu1 in docs/regime.md), cfddem at its case-file mesh (0.2 cm cells),
+    # 1 s simulated.  Sized from run.json ms/step and timing runs: about 26 min elapsed on 2 cores for both
+    # methods at every point (docs/regime.md).  second_resolution: a finer dlm grid and a coarser cfddem
+    # mesh at a few points, for Richardson bands there (runs into <results>/regime/<sim>-res2/<point>/).
+    regime:
+      set:
+        dlm.h_cm: 0.05
+        dlm.collision.model: hertz
+        run.end_time_s: 1.0
+        run.output_interval_s: 0.01
+        run.field_output_interval_s: 1.0
+        run.snapshot_times_s: [0.0, 0.5, 1.0]
+      second_resolution:
+        points: [g981_G100_mu1, g162_G100_mu5]
+        dlm: {order: 2, set: {dlm.h_cm: 0.025}}
+        cfddem: {order: 1, set: {cfddem.cell_size_cm: 0.3}}
   smoke:
     description: pipeline check, h = R/2 = 0.05 cm, 0.03 s; event times scaled into the short run
     results: results/smoke
@@ -86,3 +105,30 @@ profiles:
       cases: [A]
       set: {dlm.collision.model: hertz}
       second_resolution_cases: [A]
+    # a two-point regime sweep at the smoke grid (h = R/2, 0.03 s), band at one point
+    regime:
+      points: [g981_G100_mu1, g162_G400_mu5]
+      set:
+        dlm.h_cm: 0.05
+        dlm.collision.model: hertz
+        run.end_time_s: 0.03
+        run.output_interval_s: 0.005
+        run.field_output_interval_s: 0.03
+        run.snapshot_times_s: [0.0, 0.03]
+      second_resolution:
+        points: [g981_G100_mu1]
+        dlm: {order: 2, set: {dlm.h_cm: 0.1}}
+        cfddem: {order: 1, set: {cfddem.cell_size_cm: 0.3}}
+
+# regime map (workflow/rules/regime.smk, analysis/regime.py): the base case swept over gravity x
+# gradient x viscosity, every point run by each simulator of `simulators` with `--set` overrides of
+# the base case file (no copy of it).  A point is named g<gravity>_G<gradient>_mu<viscosity>
+# (e.g. g371_G200_mu5); its runs go to <results>/regime/<sim>/<point>/ at the resolution of the
+# profile's `regime` block; one point alone:
+#   snakemake --cores 2 results/regime/dlm/g371_G200_mu5/metrics.json
+# the whole map (every point, both simulators, regime.csv and figures): snakemake --cores 2 regime_map
+regime:
+  base: A
+  gravity_cm_s2: [981, 371, 162, 98]      # Earth, Mars, Moon, the thesis's case C
+  gradient_dyn_cm3: [50, 100, 200, 400]
+  viscosity_P: [1, 5]

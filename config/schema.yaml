@@ -84,7 +84,41 @@ properties:
               type: array
               items: {type: string}
               description: cases also run with the matched law at second_resolution.dlm (dlm-hertz-res2)
+        regime:
+          type: object
+          description: the regime sweep's resolution under this profile (workflow/rules/regime.smk)
+          additionalProperties: false
+          required: [set]
+          properties:
+            set: {$ref: "#/$defs/set", description: "overrides of every point (instead of the profile's set)"}
+            points:
+              type: array
+              items: {type: string, pattern: "^g[0-9p]+_G[0-9p]+_mu[0-9p]+$"}
+              description: run only these points (default every point of the axes)
+            second_resolution:
+              type: object
+              additionalProperties: false
+              required: [points]
+              properties:
+                points: {type: array, items: {type: string, pattern: "^g[0-9p]+_G[0-9p]+_mu[0-9p]+$"}}
+                dlm: {$ref: "#/$defs/level"}
+                cfddem: {$ref: "#/$defs/level"}
+  regime:
+    type: object
+    description: regime map, the base case swept over gravity x gradient x viscosity (analysis/regime.py)
+    additionalProperties: false
+    required: [base, gravity_cm_s2, gradient_dyn_cm3, viscosity_P]
+    properties:
+      base: {type: string, pattern: "^[A-Za-z0-9_-]+$", description: "case file cases/<base>.yaml"}
+      gravity_cm_s2: {$ref: "#/$defs/axis"}
+      gradient_dyn_cm3: {$ref: "#/$defs/axis"}
+      viscosity_P: {$ref: "#/$defs/axis"}
 $defs:
+  axis:
+    type: array
+    minItems: 1
+    uniqueItems: true
+    items: {type: number, exclusiveMinimum: 0}
   set:
     type: object
     description: case-file keys (dotted, as for `dlm run --set`) and their values

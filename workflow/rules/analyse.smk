@@ -107,6 +107,7 @@ rule index:
         summary=f"{RES}/summary.csv",
         claims=f"{RES}/claims.csv",
         walls=walls_tables(),
+        regime=lambda wildcards: regime_figure_files(),
     output:
         html=f"{RES}/index.html",
         md=f"{RES}/index.md",
@@ -122,7 +123,8 @@ rule index:
         f"benchmarks/{PROFILE}/index.tsv"
     shell:
         "{params.python} -m analysis.cli index --out {output.html} --summary {input.summary}"
-        " --claims {input.claims} {params.walls} --title '{params.title}' {input.figures} > {log} 2>&1"
+        " --claims {input.claims} {params.walls} --title '{params.title}' {input.figures} {input.regime}"
+        " > {log} 2>&1"
 
 
 rule publish:

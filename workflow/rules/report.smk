@@ -33,6 +33,7 @@ rule report:
         walls=walls_tables(),
         runs=[f for s in SIMULATORS for c in CASES for f in run_files(s, c)],
         readme="README.md",
+        regime=regime_outputs(),
     output:
         md=f"{RES}/report.md",
         html=f"{RES}/report.html",
