@@ -8,7 +8,10 @@ spheres every 3.6 cm), so its physics is A's (a periodic replica) and any change
 or per particle is the code's, not the flow's.  Each run is a fresh process (peak RSS is that
 process's); A and the long channel alternate for --rounds rounds so that both see similar load, and
 the ratios are taken within a round.
-  dlm:    --steps steps after --warmup steps (JIT, flow start), median ms/step, one thread;
+  dlm:    --steps steps after --warmup steps (JIT, flow start), median ms/step, one thread, both
+          simulations in one process stepping alternately (the same load for both); peak RSS of
+          each case in its own process, with a baseline process (dlm imported, no grid) and a 3x
+          channel for a linear fit of memory against cells;
   cfddem: `python -m cfddem run` for --cfddem-end s of simulated time, ms per CFD step from its time
           loop (run.json), peak RSS of the solver process tree.
 """
@@ -25,6 +28,7 @@ import tempfile
 import time
 from pathlib import Path
 
+import numpy as np
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -51,30 +55,66 @@ def long_case(path: Path, copies=COPIES) -> Path:
     return path
 
 
-DLM_CHILD = r"""
-import json, resource, statistics, sys, time
+DLM_TIMING = r"""
+import json, statistics, sys, time
 sys.path.insert(0, sys.argv[1])
 from slugflow.case import load_case
 from dlm.simulation import Simulation
-case = load_case(sys.argv[2], [f"dlm.h_cm={sys.argv[3]}", "dlm.collision.model=hertz"])
-steps, warmup = int(sys.argv[4]), int(sys.argv[5])
-sim = Simulation(case, threads=1)
+h, steps, warmup = sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
+sims = [Simulation(load_case(p, [f"dlm.h_cm={h}", "dlm.collision.model=hertz"]), threads=1) for p in sys.argv[5:]]
 for _ in range(warmup):
-    dt, _ = sim.time_step_limit(); sim.step(dt)
-t = []
-for _ in range(steps):
-    t0 = time.perf_counter(); dt, _ = sim.time_step_limit(); sim.step(dt); t.append(time.perf_counter() - t0)
-print(json.dumps({"cells": int(sim.grid.ncells), "particles": int(len(sim.X)),
-                  "ms_per_step": 1e3 * statistics.median(t),
-                  "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
+    for sim in sims:
+        dt, _ = sim.time_step_limit(); sim.step(dt)
+t = [[] for _ in sims]
+for _ in range(steps):            # one step of each, alternating: both see the same load
+    for k, sim in enumerate(sims):
+        t0 = time.perf_counter(); dt, _ = sim.time_step_limit(); sim.step(dt); t[k].append(time.perf_counter() - t0)
+print(json.dumps([{"cells": int(s.grid.ncells), "particles": int(len(s.X)), "ms_per_step": 1e3 * statistics.median(tk)}
+                  for s, tk in zip(sims, t)]))
+"""
+
+DLM_MEMORY = r"""
+import json, resource, sys
+sys.path.insert(0, sys.argv[1])
+from slugflow.case import load_case
+from dlm.simulation import Simulation
+cells = 0
+if sys.argv[3] != "none":       # "none": the interpreter with dlm imported, the baseline
+    sim = Simulation(load_case(sys.argv[3], [f"dlm.h_cm={sys.argv[2]}", "dlm.collision.model=hertz"]), threads=1)
+    for _ in range(3):
+        dt, _ = sim.time_step_limit(); sim.step(dt)
+    cells = int(sim.grid.ncells)
+print(json.dumps({"cells": cells, "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
 """
 
 
-def run_dlm(case_path, h, steps, warmup) -> dict:
+def _child(code, *args):
     env = dict(os.environ, NUMBA_NUM_THREADS="1", OMP_NUM_THREADS="1")
-    r = subprocess.run([sys.executable, "-c", DLM_CHILD, str(ROOT), str(case_path), str(h), str(steps), str(warmup)],
-                       capture_output=True, text=True, env=env, check=True)
+    r = subprocess.run([sys.executable, "-c", code, str(ROOT), *map(str, args)], capture_output=True, text=True,
+                       env=env, check=True)
     return json.loads(r.stdout.strip().splitlines()[-1])
+
+
+def run_dlm(case_paths, h, steps, warmup) -> list[dict]:
+    """Timings of every case in one process, steps alternating; peak RSS of each in its own process."""
+    rows = _child(DLM_TIMING, h, steps, warmup, *case_paths)
+    for row, p in zip(rows, case_paths):
+        row["peak_rss_mb"] = _child(DLM_MEMORY, h, p)["peak_rss_mb"]
+    return rows
+
+
+def dlm_memory_fit(case_paths, h) -> dict:
+    """Peak RSS against cells of each case (least-squares line; its intercept holds the interpreter, the
+    libraries and the compiled kernels); the baseline process (dlm imported, no grid, nothing compiled)
+    for comparison."""
+    base = _child(DLM_MEMORY, h, "none")
+    pts = [_child(DLM_MEMORY, h, p) for p in case_paths]
+    c = np.array([p["cells"] for p in pts], float)
+    m = np.array([p["peak_rss_mb"] for p in pts], float)
+    slope, icpt = np.polyfit(c, m, 1)
+    resid = m - (icpt + slope * c)
+    return {"points": [base] + pts, "bytes_per_cell": slope * 2 ** 20, "baseline_mb": icpt,
+            "max_residual_mb": float(np.abs(resid).max())}
 
 
 CFD_CHILD = r"""
@@ -140,9 +180,16 @@ def main(argv=None):
             rows = []
             for _ in range(a.rounds):
                 t0 = time.time()
-                rows.append((run_dlm(a_path, a.h, a.steps, a.warmup), run_dlm(long_path, a.h, a.steps, a.warmup)))
+                rows.append(tuple(run_dlm([a_path, long_path], a.h, a.steps, a.warmup)))
                 print(f"  dlm round {len(rows)}: {time.time() - t0:.0f} s wall", flush=True)
-            report(f"dlm (h = {a.h} cm, Hertz contact, 1 thread, median of {a.steps} steps)", rows)
+            report(f"dlm (h = {a.h} cm, Hertz contact, 1 thread, median of {a.steps} steps, the two "
+                   "simulations stepping alternately in one process)", rows)
+            mid = long_case(Path(tmp) / "A-x3.yaml", copies=3)
+            fit = dlm_memory_fit([a_path, mid, long_path], a.h)
+            print("  dlm peak RSS against cells (baseline: dlm imported, no grid): " +
+                  ", ".join(f"{p['cells']} cells {p['peak_rss_mb']:.0f} MB" for p in fit["points"]))
+            print(f"  linear fit over the three channels: {fit['baseline_mb']:.0f} MB + {fit['bytes_per_cell']:.0f} B/cell, "
+                  f"largest residual {fit['max_residual_mb']:.1f} MB")
         if not a.no_cfddem:
             from cfddem import build_info
             why = build_info.missing_reason()
