@@ -172,3 +172,38 @@ def test_cli_refuses_a_bad_run_dir(tmp_path, capsys):
     out = tmp_path / "m.json"
     assert regime.main(["metrics", str(tmp_path / "missing"), str(out)]) == 1
     assert "missing" in capsys.readouterr().err and not out.exists()
+
+
+# --- the sweep in the workflow (dry run) ----------------------------------------------------------------
+@pytest.mark.workflow
+def test_dry_run_plans_the_whole_map(tmp_path):
+    import shutil
+    import subprocess
+    import sys
+    from pathlib import Path
+    import yaml
+    root = Path(__file__).resolve().parents[1]
+    files = subprocess.run(["git", "ls-files", "--cached", "--others", "--exclude-standard", "-z"], cwd=root,
+                           capture_output=True, text=True, check=True).stdout.split("\0")
+    repo = tmp_path / "repo"
+    for f in filter(None, files):
+        if (root / f).is_file() and not f.startswith(("docs/results/", "results/")):
+            (repo / f).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(root / f, repo / f)
+    cfg = yaml.safe_load((root / "config/config.yaml").read_text())
+    points = regime.sweep_points(cfg["regime"])
+    bands = cfg["profiles"]["full"]["regime"]["second_resolution"]["points"]
+    r = subprocess.run([sys.executable, "-m", "snakemake", "-n", "-p", "--cores", "2", "regime_map"], cwd=repo,
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-3000:]
+    out = r.stdout + r.stderr
+    counts = {line.split()[0]: int(line.split()[1]) for line in out.splitlines()
+              if len(line.split()) == 2 and line.split()[1].isdigit()}
+    assert len(points) == 32
+    assert counts["regime_dlm_run"] == counts["regime_cfddem_run"] == 32 + len(bands)
+    assert counts["regime_metrics"] == 2 * (32 + len(bands)) and counts["regime_table"] == 1
+    # one point's dlm command: the base case file with the point's overrides and the regime resolution
+    assert ("dlm run cases/A.yaml --out results/regime/dlm/g371_G200_mu5 --set 'forcing.gravity_cm_s2=[-371, 0, 0]'"
+            " --set 'forcing.mean_pressure_gradient_dyn_cm3=[0, 0, 200]' --set fluid.viscosity_P=5"
+            " --set dlm.h_cm=0.05 --set dlm.collision.model=hertz") in out
+    assert f"results/regime/dlm-res2/{bands[0]}/slug.csv" in out
