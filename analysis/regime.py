@@ -22,8 +22,8 @@ Metrics of one run (``point_metrics``), over the steady window (the last STEADY_
   mass moved up or down by at most STEADY_RISE_R radii across it.
 
 Regimes (``classify``), in this order of precedence, thresholds below with their reasons:
-  lifted / dispersed  the centre of mass rose by more than LIFT_R radii, or the cloud's solid fraction
-                      fell below DISPERSED_FRACTION of its initial value;
+  lifted / dispersed  the centre of mass rose by more than LIFT_R radii, or the cloud's height grew by
+                      more than DISPERSED_HEIGHT times its initial height;
   settled bed         the centre of mass rose by at most STEADY_RISE_R radii (no more than the small
                       motion allowed in a steady state) and the bottom layer moves at less than
                       SETTLED_BOTTOM of the slug's mean speed (the thesis's static bottom layer);
@@ -64,8 +64,11 @@ STEADY_RISE_R = 0.25
 # one radius: the centre of mass of the whole slug moved up by half a particle diameter, i.e. by more
 # than the 0.08 cm surface gap between the base lattice's layers: the slug left its initial layering.
 LIFT_R = 1.0
-# half: the cloud's bounding volume doubled (a slug spread over twice its length or height).
-DISPERSED_FRACTION = 0.5
+# 1.5: the base case's three-row bed (0.76 cm of the 1.8 cm channel) then spans more than 1.14 cm, beyond
+# the lower half of the channel: spheres spread through its core.  Not the solid fraction: a slug that
+# covers 60 % of the period spreads over all of it under any shear (measured: length ratio 1.67 = 3.6/2.16
+# at every point run), so its solid fraction falls to 0.5-0.6 of the initial one without dispersing.
+DISPERSED_HEIGHT = 1.5
 # a tenth: the bottom layer is nearly at rest (the thesis's "static" bottom layer).
 SETTLED_BOTTOM = 0.1
 # one half: halfway between a rigid plug (0) and passive tracers of the clear-channel profile (1).
@@ -235,6 +238,7 @@ def point_metrics(run, point=None) -> dict:
         out[f"slug_{k}"] = float(np.mean([x[k] for x in geo]))
         out[f"slug_{k}_initial"] = geo0[k]
     out["slug_length_ratio"] = out["slug_length_cm"] / geo0["length_cm"]
+    out["slug_height_ratio"] = out["slug_height_cm"] / geo0["height_cm"]
     out["solid_fraction_ratio"] = out["slug_solid_fraction"] / geo0["solid_fraction"]
     out["regime"] = classify(out)
     return out
@@ -242,7 +246,7 @@ def point_metrics(run, point=None) -> dict:
 
 def classify(m: dict) -> str:
     """Named regime of one point's metrics (thresholds and precedence in the module docstring)."""
-    if m["com_rise_R"] > LIFT_R or m["solid_fraction_ratio"] < DISPERSED_FRACTION:
+    if m["com_rise_R"] > LIFT_R or m["slug_height_ratio"] > DISPERSED_HEIGHT:
         return "lifted / dispersed"
     if m["com_rise_R"] <= STEADY_RISE_R and m["bottom_over_mean"] < SETTLED_BOTTOM:
         return "settled bed"
@@ -255,7 +259,7 @@ def classify(m: dict) -> str:
 COLUMNS = ["point", "simulator", "gravity_cm_s2", "gradient_dyn_cm3", "viscosity_P", "regime", "steady",
            "slug_speed_cm_s", "band_cm_s", "band_source", "mobility_cm4_dyn_s", "speed_over_poiseuille_mean",
            "speed_drift", "com_rise_cm", "com_rise_R", "shear_index", "bottom_over_mean", "slug_length_cm",
-           "slug_length_ratio", "slug_solid_fraction", "solid_fraction_ratio", "layer_speed_cm_s", "t_end_s",
+           "slug_length_ratio", "slug_height_ratio", "slug_solid_fraction", "solid_fraction_ratio", "layer_speed_cm_s", "t_end_s",
            "wall_time_s", "ms_per_step", "steps"]
 
 
@@ -392,6 +396,7 @@ def fig_disagreement(dis: pd.DataFrame, path):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.patches import Rectangle
     fig_w = 4.6
     if dis.empty:
         fig, ax = plt.subplots(figsize=(fig_w, 2))
@@ -410,11 +415,13 @@ def fig_disagreement(dis: pd.DataFrame, path):
             txt = "n/a" if math.isnan(r["difference_over_band"]) else f"{r['difference_over_band']:.2g}"
             ax.text(x, y, txt + (" R" if r["regimes_differ"] else ""), ha="center", va="center", fontsize=8)
         im = ax.imshow(z, cmap="RdYlGn_r", vmin=0, vmax=2, aspect="auto")
-        ax.contour(np.nan_to_num(z, nan=0.0), levels=[1.0], colors="k", linewidths=1.2)
+        for (y, x), v in np.ndenumerate(z):
+            if v > 1:      # beyond the bands: framed
+                ax.add_patch(Rectangle((x - 0.5, y - 0.5), 1, 1, fill=False, edgecolor="k", lw=2))
         ax.set_xticks(range(len(Gs)), [f"{v:g}" for v in Gs]); ax.set_yticks(range(len(gs)), [f"{v:g}" for v in gs])
         ax.set_xlabel("G (dyn/cm³)"); ax.set_ylabel("gravity (cm/s²)"); ax.set_title(f"μ = {mu:g} P", fontsize=10)
         fig.colorbar(im, ax=ax, label="|U_dlm − U_cfddem| / combined band")
-    fig.suptitle("> 1: the methods disagree beyond their bands; R: regimes differ; n/a: no band", fontsize=9)
+    fig.suptitle("> 1 (framed): the methods disagree beyond their bands; R: regimes differ; n/a: no band", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -444,8 +451,8 @@ def report_section(results, rel=lambda p: os.fspath(p)) -> str:
     df = pd.read_csv(csv)
     md.append(f"{df['point'].nunique()} points of the base case swept over gravity, gradient and viscosity "
               f"(config key `regime`), {len(df)} runs. Regimes (analysis/regime.py states the thresholds): "
-              f"lifted / dispersed if the centre of mass rose by more than {LIFT_R:g} R or the solid fraction "
-              f"fell below {DISPERSED_FRACTION:g} of its initial value; settled bed if the bottom layer moves "
+              f"lifted / dispersed if the centre of mass rose by more than {LIFT_R:g} R or the cloud's height "
+              f"grew beyond {DISPERSED_HEIGHT:g} times its initial height; settled bed if the bottom layer moves "
               f"at less than {SETTLED_BOTTOM:g} of the mean speed; plug if the shear index is below "
               f"{PLUG_SHEAR:g}; sheared slug otherwise. Steady: speed drift ≤ {STEADY_DRIFT:g} and vertical "
               f"motion ≤ {STEADY_RISE_R:g} R over the last quarter of the run. "
@@ -453,7 +460,7 @@ def report_section(results, rel=lambda p: os.fspath(p)) -> str:
     counts = df.groupby(["simulator", "regime"]).size().unstack(fill_value=0).reset_index()
     md.append(_md_table(counts) + "\n")
     cols = ["point", "simulator", "regime", "steady", "slug_speed_cm_s", "band_cm_s", "mobility_cm4_dyn_s",
-            "com_rise_R", "shear_index", "slug_length_ratio", "solid_fraction_ratio"]
+            "com_rise_R", "shear_index", "slug_length_ratio", "slug_height_ratio", "solid_fraction_ratio"]
     md.append(_md_table(df[cols]) + "\n")
     dis = disagreement(df)
     if not dis.empty:

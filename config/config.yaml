@@ -66,8 +66,8 @@ profiles:
     # profile's `set` for the sweep: dlm at h = R/2 = 0.05 cm (36 x 16 x 72 cells) with the matched Hertz
     # contact (at this grid the thesis's repulsion lets the G = 200-400 spheres overlap past R/2: B, C, D
     # above; measured for g98_G400_mu1 in docs/regime.md), cfddem at its case-file mesh (0.2 cm cells),
-    # 1 s simulated.  Sized from run.json ms/step and timing runs: about 26 min elapsed on 2 cores for both
-    # methods at every point (docs/regime.md).  second_resolution: a finer dlm grid and a coarser cfddem
+    # 1 s simulated.  Sized from run.json ms/step and timing runs: 17 min (quiet) to 31 min (loaded) elapsed
+    # on 2 cores, both methods, every point (docs/regime.md).  second_resolution: a finer dlm grid and a coarser cfddem
     # mesh at a few points, for Richardson bands there (runs into <results>/regime/<sim>-res2/<point>/).
     regime:
       set:

@@ -90,6 +90,7 @@ def test_rigid_plug(tmp_path):
     assert m["speed_over_poiseuille_mean"] == pytest.approx(20.0 / (100 * H ** 2 / 12), rel=1e-3)
     assert m["shear_index"] == pytest.approx(0.0, abs=1e-6)
     assert m["slug_length_ratio"] == pytest.approx(1.0) and m["solid_fraction_ratio"] == pytest.approx(1.0)
+    assert m["slug_height_ratio"] == pytest.approx(1.0)
     assert m["com_rise_R"] == pytest.approx(0.0, abs=1e-9)
     assert m["steady"] and m["regime"] == "plug"
 
@@ -109,6 +110,15 @@ def test_lifted(tmp_path):
     assert m["regime"] == "lifted / dispersed"
 
 
+def test_dispersed(tmp_path):
+    # the two lower rows sink by 0.035 cm, the top row rises by 0.36 cm: the cloud's height grows from
+    # 0.76 to 1.155 cm (x 1.52) while the centre of mass rises by 0.29/3 = 0.097 cm, less than R
+    m = synthetic(tmp_path, (20.0, 20.0, 20.0), rises=(-0.035, -0.035, 0.36))
+    assert m["slug_height_ratio"] == pytest.approx(1.155 / 0.76, rel=1e-3)
+    assert m["com_rise_R"] == pytest.approx(0.29 / 3 / R, rel=1e-3) and m["com_rise_R"] < regime.LIFT_R
+    assert m["regime"] == "lifted / dispersed"
+
+
 def test_settled_bed(tmp_path):
     m = synthetic(tmp_path, (0.0, 1.0, 2.0), rises=(0.0, 0.0, 0.0))
     assert m["bottom_over_mean"] == pytest.approx(0.0, abs=1e-9)
@@ -122,10 +132,10 @@ def test_not_steady_while_accelerating(tmp_path):
 
 
 def test_classify_thresholds_and_precedence():
-    base = {"com_rise_R": 0.2, "solid_fraction_ratio": 0.9, "bottom_over_mean": 0.6, "shear_index": 0.8}
+    base = {"com_rise_R": 0.2, "slug_height_ratio": 1.1, "bottom_over_mean": 0.6, "shear_index": 0.8}
     assert regime.classify(base) == "sheared slug"
     assert regime.classify(dict(base, shear_index=0.49)) == "plug"
-    assert regime.classify(dict(base, solid_fraction_ratio=0.49)) == "lifted / dispersed"
+    assert regime.classify(dict(base, slug_height_ratio=1.51)) == "lifted / dispersed"
     assert regime.classify(dict(base, com_rise_R=1.01, shear_index=0.1)) == "lifted / dispersed"
     assert regime.classify(dict(base, com_rise_R=0.0, bottom_over_mean=0.05)) == "settled bed"
     assert regime.classify(dict(base, com_rise_R=0.3, bottom_over_mean=0.05)) == "sheared slug"   # rising: no bed
