@@ -34,6 +34,7 @@ rule report:
         runs=[f for s in SIMULATORS for c in CASES for f in run_files(s, c)],
         ensemble=ENS_OUTPUTS,
         readme="README.md",
+        regime=regime_outputs(),
     output:
         md=f"{RES}/report.md",
         html=f"{RES}/report.html",
