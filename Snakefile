@@ -5,6 +5,7 @@
 #   snakemake --cores 2 results/dlm/C/slug.csv   one case, one step (full profile); other per-case targets:
 #       results/dlm/C/metrics.json, results/dlm/C/figures/fig5_2b_velocity.png (smoke: results/smoke/dlm/C/...)
 #   snakemake --cores 2 publish                  copy the small outputs to docs/results for committing
+#   snakemake --cores 2 convergence              the convergence levels and bands (make convergence)
 # Configuration: config/config.yaml (schema config/schema.yaml).
 import sys
 from pathlib import Path
@@ -36,6 +37,8 @@ if "cfddem" in SIMULATORS:
     include: "workflow/rules/cfddem.smk"
 
 
+include: "workflow/rules/convergence_levels.smk"
+include: "workflow/rules/convergence.smk"
 include: "workflow/rules/report.smk"
 
 
@@ -51,3 +54,4 @@ rule all:
         f"{RES}/summary.csv",
         f"{RES}/claims.csv",
         f"{RES}/report.md",
+        [f"{RES}/bands.csv"] if CONV_DEFAULT and CONV_SIMS else [],    # convergence.smk

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import math
 
+from . import verdicts
+
 R_CM = 0.1   # particle radius of the thesis cases
 STEADY_DRIFT_MAX = 0.05   # |drift| of the slug speed across a steady window above this: not steady
 
@@ -27,11 +29,12 @@ CLAIMS = {
 }
 
 
-def _row(claim, cases, metric, expected, value, holds):
-    if value is None or (isinstance(value, float) and math.isnan(value)):
-        holds = None
+def _row(claim, cases, metric, expected, value, test):
+    """test: the comparison behind 'expected' (analysis.verdicts), so that the same test decides
+    'holds' here and the verdicts under numerical bands."""
+    holds = None if value is None else verdicts.evaluate(test, value)
     return {"claim": claim, "claim_text": CLAIMS[claim], "cases": cases, "metric": metric,
-            "expected": expected, "value": value,
+            "expected": expected, "value": value, "test": test,
             "holds": "n/a" if holds is None else ("yes" if holds else "no")}
 
 
@@ -84,71 +87,65 @@ def _evaluate(m: dict) -> list[dict]:
         rows.append(_row(1, c, "steady speed along the flow of bottom / middle / top layer (cm/s), "
                          "layers by initial height",
                          "bottom < middle < top",
-                         None if v is None else [round(x, 4) for x in v],
-                         None if v is None else v[0] < v[1] < v[2]))
+                         None if v is None else [round(x, 4) for x in v], ("increasing",)))
         r = _get(m, c, "layer_up_change_cm")
         rows.append(_row(1, c, "rise in x of the bottom layer by the end of the first phase (cm)",
                          f"|rise| <= R/2 = {R_CM / 2} cm (little to no lift)",
-                         None if r is None else round(r[0], 4),
-                         None if r is None else abs(r[0]) <= R_CM / 2))
+                         None if r is None else round(r[0], 4), ("abs_le", R_CM / 2)))
         # thesis 5.2: the top particles 'have a greater tendency to lift up'
         rows.append(_row(1, c, "rise in x of bottom / top layer by the end of the first phase (cm) "
                          "(thesis 5.2: top particles 'have a greater tendency to lift up')", "bottom < top",
-                         None if r is None else [round(r[0], 4), round(r[-1], 4)],
-                         None if r is None else r[0] < r[-1]))
+                         None if r is None else [round(r[0], 4), round(r[-1], 4)], ("first_lt_last",)))
     # 2. compact packing (B, gradient 200) vs A (100): speed per unit gradient lower
     ua, ub = _get(m, "A", "slug_speed_steady_cm_s"), _get(m, "B", "slug_speed_steady_cm_s")
     ga, gb = _get(m, "A", "gradient_dyn_cm3"), _get(m, "B", "gradient_dyn_cm3")
     per = None if None in (ua, ub, ga, gb) or ua == 0 else (ub / gb) / (ua / ga)
     rows.append(_row(2, "B vs A", "(U_B / G_B) / (U_A / G_A): steady slug speed per unit gradient, "
-                     "compact (B) over loose (A)", "< 1", per, None if per is None else per < 1))
+                     "compact (B) over loose (A)", "< 1", per, ("lt", 1.0)))
     rab = _ratio(ub, ua)
     rows.append(_row(2, "B vs A", "U_B / U_A (thesis 5.3: 'nearly the same as for case (A)' at doubled "
-                     "gradient)", "0.8 .. 1.25", rab, None if rab is None else 0.8 <= rab <= 1.25))
+                     "gradient)", "0.8 .. 1.25", rab, ("between", 0.8, 1.25)))
     ta, tb = _get(m, "A", "lift_onset_s"), _get(m, "B", "lift_onset_s")
     rows.append(_row(2, "B vs A", "onset of lift, first upward crossing of the mean x velocity (s), B and A "
                      "(thesis 5.3: 0.183 s and 0.343 s)", "B earlier than A",
-                     None if ta is None or tb is None else [tb, ta],
-                     None if ta is None or tb is None or math.isnan(ta) or math.isnan(tb) else tb < ta))
+                     None if ta is None or tb is None else [tb, ta], ("first_lt_last",)))
     # 3. reduced gravity (C, after the event): faster and lifted
     pre, post = _get(m, "C", "phases", 0), _get(m, "C", "phases", 1)
     if pre is not None and post is not None:
         r = post["slug_speed_steady_cm_s"] / pre["slug_speed_steady_cm_s"] \
             if pre["slug_speed_steady_cm_s"] else None
-        rows.append(_row(3, "C", "steady slug speed after / before the gravity cut", "> 1", r,
-                         None if r is None else r > 1))
+        rows.append(_row(3, "C", "steady slug speed after / before the gravity cut", "> 1", r, ("gt", 1.0)))
         # lift: COM rise after the cut against the COM change over the same length before it
         rows.append(_row(3, "C", "rise of the centre of mass in x after the gravity cut (cm)", "> 0",
-                         post["com_up_change_cm"], post["com_up_change_cm"] > 0))
+                         post["com_up_change_cm"], ("gt", 0.0)))
     else:
-        rows.append(_row(3, "C", "steady slug speed after / before the gravity cut", "> 1", None, None))
-        rows.append(_row(3, "C", "rise of the centre of mass in x after the gravity cut (cm)", "> 0", None, None))
+        rows.append(_row(3, "C", "steady slug speed after / before the gravity cut", "> 1", None, ("gt", 1.0)))
+        rows.append(_row(3, "C", "rise of the centre of mass in x after the gravity cut (cm)", "> 0", None,
+                         ("gt", 0.0)))
     # 4. gradient cut (D): slower, quickly
     pre, post = _get(m, "D", "phases", 0), _get(m, "D", "phases", 1)
     if pre is not None and post is not None:
         r = post["slug_speed_steady_cm_s"] / pre["slug_speed_steady_cm_s"] \
             if pre["slug_speed_steady_cm_s"] else None
-        rows.append(_row(4, "D", "steady slug speed after / before the gradient cut", "< 0.5", r,
-                         None if r is None else r < 0.5))
+        rows.append(_row(4, "D", "steady slug speed after / before the gradient cut", "< 0.5", r, ("lt", 0.5)))
         quick = _ratio(post["time_to_90pct_s"], pre["time_to_90pct_s"])
         rows.append(_row(4, "D", "time to 90 % of the slow-down after the cut / time to 90 % of the "
-                         "spin-up from rest", "< 1 (slows faster than it started)", quick,
-                         None if quick is None else quick < 1))
+                         "spin-up from rest", "< 1 (slows faster than it started)", quick, ("lt", 1.0)))
     else:
-        rows.append(_row(4, "D", "steady slug speed after / before the gradient cut", "< 0.5", None, None))
+        rows.append(_row(4, "D", "steady slug speed after / before the gradient cut", "< 0.5", None, ("lt", 0.5)))
         rows.append(_row(4, "D", "time to 90 % of the slow-down after the cut / time to 90 % of the "
-                         "spin-up from rest", "< 1 (slows faster than it started)", None, None))
+                         "spin-up from rest", "< 1 (slows faster than it started)", None, ("lt", 1.0)))
     # 5. higher viscosity at a fixed gradient: slower and settling
     for lo, hi in (("A", "E"), ("F", "G")):
         u = _ratio(_get(m, hi, "slug_speed_steady_cm_s"), _get(m, lo, "slug_speed_steady_cm_s"))
         rows.append(_row(5, f"{hi} vs {lo}", f"U_{hi} / U_{lo}: steady slug speed, higher over lower "
-                         "viscosity", "< 1", u, None if u is None else u < 1))
+                         "viscosity", "< 1", u, ("lt", 1.0)))
         dlo, dhi = _get(m, lo, "com_up_change_cm"), _get(m, hi, "com_up_change_cm")
         d = None if dlo is None or dhi is None else dhi - dlo
         rows.append(_row(5, f"{hi} vs {lo}", f"x change of the centre of mass over the run, {hi} minus "
-                         f"{lo} (cm)", "< 0 (settles more / rises less)", d, None if d is None else d < 0))
+                         f"{lo} (cm)", "< 0 (settles more / rises less)", d, ("lt", 0.0)))
     # 6. doubling the gradient at 5 P about doubles the slug speed
     r = _ratio(_get(m, "F", "slug_speed_steady_cm_s"), _get(m, "E", "slug_speed_steady_cm_s"))
     rows.append(_row(6, "F vs E", "U_F / U_E (gradient 200 vs 100 at 5 P)", "2 within 20 % (1.6 .. 2.4)",
-                     r, None if r is None else 1.6 <= r <= 2.4))
+                     r, ("between", 1.6, 2.4)))
     return rows

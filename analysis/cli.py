@@ -3,12 +3,14 @@
   metrics RUN_DIR OUT.json                      slug metrics of one run
   figures RUN_DIR OUTDIR                        the four thesis-style PNGs of one run
   summary --profile P --csv C --md M M1.json..  summary table (with both Reynolds numbers)
-  claims  --profile P --csv C --md M M1.json..  thesis claims table
+  claims  --profile P --csv C --md M [--bands B] M1.json..  thesis claims table (verdicts under bands.csv)
   walls   PLANE_RUN DUCT_RUN --png --csv --md   side-wall effect (A against A-duct)
   publish RESULTS DEST --profile P              copy the small outputs for committing (docs/results)
   compare TEST_RUN REF_RUN OUTDIR [--test2 RUN --order-test P] [--ref2 RUN --order-ref P]
-          [--test-dt2 RUN --order-test-dt Q]
+          [--test-dt2 RUN --order-test-dt Q] [--bands-test CSV] [--bands-ref CSV]
                                                 dlm vs cfddem for one case (analysis.crossval)
+  convergence --results RES --spec JSON --convergence-csv C --bands-csv B --trajectories DIR
+                                                three-level bands of every claim quantity (analysis.bands)
   report  --out report.md --results RES ...     the single report (analysis.report)
   index   --out index.html [--summary C] [--claims C] [--walls C] PNG..
 Errors: one line on stderr, exit status 1, no output written.
@@ -44,7 +46,21 @@ def _summary(a):
 
 def _claims(a):
     from .tables import load_metrics, write_claims
-    write_claims(load_metrics(a.metrics), a.csv, a.md, a.profile)
+    bands, source = None, ""
+    if a.bands:
+        from .bands import load_bands
+        if Path(a.bands).exists():
+            bands, source = load_bands(a.bands), a.bands_source or a.bands
+        else:
+            source = f"none ({a.bands} does not exist)"
+    write_claims(load_metrics(a.metrics), a.csv, a.md, a.profile, bands=bands, bands_source=source)
+
+
+def _convergence(a):
+    from .bands import run_study
+    specs = json.loads(a.spec)
+    run_study(a.results, specs if isinstance(specs, list) else [specs], a.convergence_csv, a.bands_csv,
+              a.trajectories)
 
 
 def _walls(a):
@@ -69,12 +85,14 @@ def _compare(a):
               if v is not None}
     write_comparison(load_run(a.test), load_run(a.ref), a.outdir,
                      load_run(a.test2) if a.test2 else None, load_run(a.ref2) if a.ref2 else None, orders,
-                     load_run(a.test_dt2) if a.test_dt2 else None)
+                     load_run(a.test_dt2) if a.test_dt2 else None,
+                     trajectory_bands={"test": a.bands_test, "ref": a.bands_ref})
 
 
 def _report(a):
     from .report import write_report
-    write_report(a.out, a.results, a.profile, a.readme, a.compare, a.claims, a.figures)
+    write_report(a.out, a.results, a.profile, a.readme, a.compare, a.claims, a.figures,
+                 bands_csv=a.bands, bands_source=a.bands_source)
 
 
 def _publish(a):
@@ -94,6 +112,9 @@ def main(argv=None):
         p.add_argument("--md", required=True)
         p.add_argument("--cases-dir", default="cases")
         p.add_argument("metrics", nargs="+")
+        if name == "claims":
+            p.add_argument("--bands", help="bands.csv of the convergence study (verdicts under the bands)")
+            p.add_argument("--bands-source", default="", help="where the bands come from, for the table's note")
         p.set_defaults(f=f)
     p = sub.add_parser("walls")
     p.add_argument("plane"); p.add_argument("duct")
@@ -112,11 +133,21 @@ def main(argv=None):
     p.add_argument("--order-ref", type=float, help="assumed order of the reference run's error in h")
     p.add_argument("--test-dt2", help="the test case run with a second time-step limit")
     p.add_argument("--order-test-dt", type=float, help="assumed order of the test run's error in dt")
+    p.add_argument("--bands-test", help="trajectory bands of the test run (convergence/<sim>/<case>.csv)")
+    p.add_argument("--bands-ref", help="trajectory bands of the reference run, shaded in overlay.png")
     p.set_defaults(f=_compare)
+    p = sub.add_parser("convergence")
+    p.add_argument("--results", required=True, help="results folder holding the level run directories")
+    p.add_argument("--spec", required=True, help="JSON: one simulator's spec or a list (analysis.bands)")
+    p.add_argument("--convergence-csv", required=True); p.add_argument("--bands-csv", required=True)
+    p.add_argument("--trajectories", required=True, help="folder of the trajectory bands")
+    p.set_defaults(f=_convergence)
     p = sub.add_parser("report")
     p.add_argument("--out", required=True); p.add_argument("--results", required=True)
     p.add_argument("--profile", required=True); p.add_argument("--readme", default="README.md")
     p.add_argument("--claims", required=True)
+    p.add_argument("--bands", help="bands.csv of the convergence study")
+    p.add_argument("--bands-source", default="", help="where the bands come from (stated in the report)")
     p.add_argument("--compare", nargs="*", default=[])
     p.add_argument("figures", nargs="*")
     p.set_defaults(f=_report)

@@ -83,12 +83,21 @@ def band_two_levels(f_main, h_main, f_second, h_second, order) -> dict:
             "extrapolated": est["extrapolated"], "band": SAFETY_ASSUMED * err}
 
 
-def fig_overlay(test, ref, path):
+def fig_overlay(test, ref, path, bands=None):
+    """bands: {"test": DataFrame, "ref": DataFrame} of trajectory bands (analysis.bands), shaded
+    value +- band about each run where given."""
+    bands = bands or {}
     fig, axes = plt.subplots(3, 2, figsize=(10, 7.2), sharex=True)
     for k, (col, lab) in enumerate(OVERLAY_COLUMNS):
         ax = axes[k % 3, k // 3]
-        for run, style in ((test, "-"), (ref, "--")):
-            ax.plot(run.slug["t_s"], run.slug[col], style, lw=1.4, label=run.simulator)
+        for role, run, style in (("test", test, "-"), ("ref", ref, "--")):
+            line, = ax.plot(run.slug["t_s"], run.slug[col], style, lw=1.4, label=run.simulator)
+            b = bands.get(role)
+            if b is not None and f"{col}_band" in b:
+                ok = np.isfinite(b[f"{col}_band"].to_numpy())
+                ax.fill_between(b["t_s"][ok], (b[col] - b[f"{col}_band"])[ok], (b[col] + b[f"{col}_band"])[ok],
+                                color=line.get_color(), alpha=0.2, lw=0,
+                                label=f"{run.simulator} band" if k == 0 else None)
         for te in test.event_times:
             ax.axvline(te, color="k", ls=":", lw=0.8)
         ax.set_ylabel(lab)
@@ -96,7 +105,8 @@ def fig_overlay(test, ref, path):
     axes[0, 0].legend(fontsize=8)
     for ax in axes[-1]:
         ax.set_xlabel("t (s)")
-    fig.suptitle(f"case {test.name}: {test.simulator} (solid) vs {ref.simulator} (dashed)", fontsize=10)
+    shaded = " (shaded: numerical band, convergence levels)" if bands else ""
+    fig.suptitle(f"case {test.name}: {test.simulator} (solid) vs {ref.simulator} (dashed){shaded}", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=DPI)
     plt.close(fig)
@@ -186,11 +196,15 @@ def summary_row(c: dict) -> dict:
     return row
 
 
-def write_comparison(test, ref, outdir, test2=None, ref2=None, orders=None, test_dt2=None) -> dict:
+def write_comparison(test, ref, outdir, test2=None, ref2=None, orders=None, test_dt2=None,
+                     trajectory_bands=None) -> dict:
+    """trajectory_bands: {"test": CSV path or None, "ref": ...} shaded in overlay.png."""
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
     c = comparison(test, ref, test2, ref2, orders, test_dt2)
-    fig_overlay(test, ref, outdir / "overlay.png")
+    bands = {role: pd.read_csv(p) for role, p in (trajectory_bands or {}).items() if p and Path(p).exists()}
+    c["trajectory_bands"] = {role: str(p) for role, p in (trajectory_bands or {}).items() if p and role in bands}
+    fig_overlay(test, ref, outdir / "overlay.png", bands)
     fig_snapshots_side_by_side(test, ref, outdir / "snapshots.png")
     atomic_write_text(outdir / "compare.json", json.dumps(c, indent=1, default=float) + "\n")
     atomic_write_text(outdir / "compare.csv", pd.DataFrame([summary_row(c)]).to_csv(index=False))

@@ -8,7 +8,8 @@ import pandas as pd
 
 from slugflow.case import load_case, reynolds_particle, reynolds_thesis
 
-from . import claims
+from . import claims, verdicts
+from .bands import claim_band
 
 # Reynolds numbers printed in thesis ch. 5 and the gradient each was computed with
 THESIS_PRINTED_RE = {"A": (4.05, 100.0), "B": (4.05, 100.0), "C": (16.2, 400.0), "D": (16.2, 400.0),
@@ -88,24 +89,48 @@ def write_summary(metrics, csv_path, md_path, profile, cases_dir="cases"):
     return df
 
 
-def write_claims(metrics, csv_path, md_path, profile):
+def write_claims(metrics, csv_path, md_path, profile, bands=None, bands_source=""):
+    """The claims table; with `bands` (analysis.bands.load_bands: bands.csv) each row also gets its
+    numerical band and verdict (analysis.verdicts), and every claim row the verdicts of each simulator
+    (verdict_<simulator>) and, with two simulators, verdict_agreement."""
     by_sim = {}
     for m in metrics:
         by_sim.setdefault(m["simulator"], {})[m["case"]] = m
     rows = []
     for sim, ms in sorted(by_sim.items()):
-        for r in claims.evaluate(ms):
-            rows.append({"simulator": sim, **r})
-    df = pd.DataFrame(rows, columns=["simulator", "claim", "claim_text", "cases", "metric", "expected",
-                                     "value", "holds", "note"])
+        for j, r in enumerate(claims.evaluate(ms)):
+            band = claim_band(bands, sim, j, r["claim"], r["cases"], r["value"])
+            rows.append({"simulator": sim, "row": j, **r, "band": band,
+                         "verdict": verdicts.verdict(r["test"], r["value"], band) if band is not None
+                         else verdicts.UNDECIDED})
+    sims = sorted(by_sim)
+    for r in rows:
+        same = {x["simulator"]: x for x in rows if x["row"] == r["row"]}
+        for s in sims:
+            r[f"verdict_{s}"] = same[s]["verdict"]
+        if len(sims) == 2:
+            a, b = (same[s] for s in sims)
+            r["verdict_agreement"] = verdicts.agreement(a["value"], a["band"], b["value"], b["band"])
+    columns = ["simulator", "claim", "claim_text", "cases", "metric", "expected", "value", "holds", "note",
+               "band", "verdict"] + [f"verdict_{s}" for s in sims] + (["verdict_agreement"] if len(sims) == 2 else [])
+    df = pd.DataFrame(rows, columns=columns)
     df.to_csv(csv_path, index=False)
     md = [f"# Thesis claims (chapter 6) as computed checks (profile `{profile}`)\n"]
     for k, text in claims.CLAIMS.items():
         md.append(f"{k}. {text}")
     md.append("")
+    md.append(VERDICT_NOTE + (f" Bands: {bands_source}." if bands_source else
+                              " No convergence bands were given: every verdict is undecided.") + "\n")
     md.append(_md_table(df.drop(columns=["claim_text"])))
     Path(md_path).write_text("\n".join(md) + "\n")
     return df
+
+
+VERDICT_NOTE = ("`holds`: the claim's test on the production value alone. `verdict`: the same test on value ± band "
+                "(the combined numerical band of that value, bands.csv): *holds* / *fails* for every value "
+                "inside the band, *undecided* where the band straddles the threshold or no band exists. "
+                "`verdict_agreement`: *agree* where the two methods' intervals overlap, *disagree beyond "
+                "combined band* where they do not.")
 
 
 def write_walls(plane: dict, duct: dict, csv_path, md_path):

@@ -62,6 +62,53 @@ profiles:
       cases: [A, A-duct, B, C, D, E, F, G]
       set: {dlm.collision.model: hertz}
       second_resolution_cases: [A, A-duct, B, C, D, E, F, G]
+    # convergence levels (docs/convergence.md): per simulator and axis the run directories of its levels;
+    # a level with `set` runs into <results>/<name>/<case>/ (rule level_run), one without is a run made by
+    # another rule (production <sim>, <sim>-res2, dlm-dt2). formal_order: the order assumed with two levels
+    # and the cap on an observed one. Not in the default target: `make convergence` (time in
+    # docs/convergence.md); until then the claims and report use the committed docs/results/bands.csv.
+    convergence:
+      default_target: false
+      dlm:
+        # d/h = 4, 8, 16; the repulsion range stays 0.0375 cm (range_h = 1.5 x 0.025 cm / h); B, C, D
+        # cannot run at d/h = 4 under the thesis's repulsion (second_resolution above)
+        space:
+          formal_order: 2
+          cases: [A, A-duct, E, F, G]
+          levels:
+            - {name: dlm-res2}
+            - {name: dlm}
+            - {name: dlm-h16, set: {dlm.h_cm: 0.0125, dlm.collision.range_h: 3.0}}
+        # dt_max and CFL / 1, / 2, / 4
+        time:
+          formal_order: 1
+          cases: [A, A-duct, E, F, G]
+          levels:
+            - {name: dlm}
+            - {name: dlm-dt2}
+            - {name: dlm-dt4, set: {dlm.dt_max_s: 2.5e-4, dlm.cfl: 0.1}}
+      cfddem:
+        # cells 0.3, 0.2, 0.14, 0.1 cm at the fixed smoothing length cfddem.smoothing_length_cm (0.5 cm);
+        # cells below the particle volume need the cfddem sub-particle-cell change (issue 10, item 1)
+        space:
+          formal_order: 1
+          levels:
+            - {name: cfddem-res2}
+            - {name: cfddem}
+            - {name: cfddem-c014, set: {cfddem.cell_size_cm: 0.14}}
+            - {name: cfddem-c010, set: {cfddem.cell_size_cm: 0.1}}
+        # CFD step / 2 at a fixed DEM step (coupling interval / 2 with it)
+        time:
+          formal_order: 1
+          levels:
+            - {name: cfddem}
+            - {name: cfddem-dt2, set: {cfddem.dt_s: 1.0e-4, cfddem.coupling_interval: 10}}
+        # DEM step / 2 at a fixed CFD step (twice the DEM sub-steps per coupling interval)
+        coupling:
+          formal_order: 1
+          levels:
+            - {name: cfddem}
+            - {name: cfddem-ci40, set: {cfddem.coupling_interval: 40}}
   smoke:
     description: pipeline check, h = R/2 = 0.05 cm, 0.03 s; event times scaled into the short run
     results: results/smoke
@@ -86,3 +133,35 @@ profiles:
       cases: [A]
       set: {dlm.collision.model: hertz}
       second_resolution_cases: [A]
+    # a tiny three-level set for case A, run with the default target so that CI exercises it
+    convergence:
+      default_target: true
+      dlm:
+        space:
+          formal_order: 2
+          cases: [A]
+          levels:
+            - {name: dlm-res2}
+            - {name: dlm}
+            - {name: dlm-h8, set: {dlm.h_cm: 0.025, dlm.collision.range_h: 1.5}}
+        time:
+          formal_order: 1
+          cases: [A]
+          levels:
+            - {name: dlm}
+            - {name: dlm-dt2}
+            - {name: dlm-dt4, set: {dlm.dt_max_s: 2.5e-4, dlm.cfl: 0.1}}
+      cfddem:
+        space:
+          formal_order: 1
+          cases: [A]
+          levels:
+            - {name: cfddem-c04, set: {cfddem.cell_size_cm: 0.4}}
+            - {name: cfddem-res2}
+            - {name: cfddem}
+        time:
+          formal_order: 1
+          cases: [A]
+          levels:
+            - {name: cfddem}
+            - {name: cfddem-dt2, set: {cfddem.dt_s: 1.0e-4, cfddem.coupling_interval: 10}}

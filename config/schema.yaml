@@ -84,6 +84,17 @@ properties:
               type: array
               items: {type: string}
               description: cases also run with the matched law at second_resolution.dlm (dlm-hertz-res2)
+        convergence:
+          type: object
+          description: convergence levels per simulator and axis (workflow/rules/convergence.smk)
+          additionalProperties: false
+          properties:
+            default_target:
+              type: boolean
+              default: false
+              description: run the levels with the default target (else only `snakemake convergence`)
+            dlm: {$ref: "#/$defs/convergence_axes"}
+            cfddem: {$ref: "#/$defs/convergence_axes"}
 $defs:
   set:
     type: object
@@ -105,3 +116,40 @@ $defs:
       set:
         $ref: "#/$defs/set"
         minProperties: 1
+  convergence_axes:
+    type: object
+    additionalProperties: false
+    minProperties: 1
+    properties:
+      space: {$ref: "#/$defs/convergence_axis"}
+      time: {$ref: "#/$defs/convergence_axis"}
+      coupling: {$ref: "#/$defs/convergence_axis"}
+  convergence_axis:
+    type: object
+    additionalProperties: false
+    required: [formal_order, levels]
+    properties:
+      formal_order:
+        type: number
+        exclusiveMinimum: 0
+        description: order assumed with two levels, and the cap on an observed order
+      cases:
+        type: array
+        items: {type: string}
+        description: cases of this axis (default every case)
+      levels:
+        type: array
+        minItems: 2
+        items:
+          type: object
+          additionalProperties: false
+          required: [name]
+          properties:
+            name:
+              type: string
+              pattern: "^(dlm|cfddem)(-[A-Za-z0-9_-]+)?$"
+              description: run directory of the level, <results>/<name>/<case>
+            set:
+              $ref: "#/$defs/set"
+              minProperties: 1
+              description: the level's overrides (after the profile's); without, another rule makes the run

@@ -60,13 +60,15 @@ rule summary:
 
 rule claims:
     input:
-        all_metrics(),
+        metrics=all_metrics(),
+        bands=lambda wildcards: conv_bands_input(),     # convergence.smk: verdicts under the bands
     output:
         csv=f"{RES}/claims.csv",
         md=f"{RES}/claims.md",
     params:
         python=PYTHON,
         profile=PROFILE,
+        bands=lambda wildcards: conv_bands_args(),
     conda:
         "../envs/slugflow.yaml"
     log:
@@ -75,7 +77,7 @@ rule claims:
         f"benchmarks/{PROFILE}/claims.tsv"
     shell:
         "{params.python} -m analysis.cli claims --profile {params.profile} --csv {output.csv} --md {output.md}"
-        " {input} > {log} 2>&1"
+        " {params.bands} {input.metrics} > {log} 2>&1"
 
 
 rule walls:

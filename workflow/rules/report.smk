@@ -6,11 +6,13 @@
 rule compare:
     input:
         lambda wildcards: compare_inputs(wildcards.cmp, wildcards.case),
+        lambda wildcards: conv_compare_inputs(wildcards.cmp, wildcards.case),   # trajectory bands
     output:
         [f"{RES}/{{cmp}}/{{case}}/{f}" for f in COMPARE_FILES],
     params:
         python=PYTHON,
-        args=lambda wildcards: compare_args(wildcards.cmp, wildcards.case),
+        args=lambda wildcards: compare_args(wildcards.cmp, wildcards.case) + " "
+        + conv_compare_args(wildcards.cmp, wildcards.case),
     wildcard_constraints:
         cmp="compare|compare-hertz",
     conda:
@@ -33,6 +35,7 @@ rule report:
         walls=walls_tables(),
         runs=[f for s in SIMULATORS for c in CASES for f in run_files(s, c)],
         readme="README.md",
+        bands=lambda wildcards: conv_bands_input(),
     output:
         md=f"{RES}/report.md",
         html=f"{RES}/report.html",
@@ -41,6 +44,7 @@ rule report:
         python=PYTHON,
         profile=PROFILE,
         results=lambda wildcards, output: str(Path(output.md).parent),
+        bands=lambda wildcards: conv_bands_args(),
     conda:
         "../envs/slugflow.yaml"
     log:
@@ -49,5 +53,5 @@ rule report:
         f"benchmarks/{PROFILE}/report.tsv"
     shell:
         "{params.python} -m analysis.cli report --out {output.md} --results {params.results}"
-        " --profile {params.profile} --readme {input.readme} --claims {input.claims}"
+        " --profile {params.profile} --readme {input.readme} --claims {input.claims} {params.bands}"
         " --compare {input.compare} -- {input.figures} {input.compare_figures} > {log} 2>&1"

@@ -1,0 +1,316 @@
+"""Convergence study of one profile: run levels -> convergence.csv, bands.csv, trajectory bands.
+
+A *spec* per simulator (built by workflow/rules/convergence.smk from the profile's `convergence` key):
+  {"simulator": "dlm", "production": "dlm",
+   "axes": {"space": {"formal_order": 2, "cases": ["A", ...], "levels": ["dlm-res2", "dlm", "dlm-h16"]},
+            "time":  {"formal_order": 1, "cases": [...], "levels": ["dlm", "dlm-dt2", "dlm-dt4"]}}}
+Levels are run directories <results>/<level>/<case>/ (slug.csv, run.json, and metrics.json or
+particles.parquet); the production run directory is one level of every axis.  The step size of a
+level is measured from its run: the grid spacing (space; cfddem: cube root of the cell volume), the
+mean time step (time: dlm's run.json dt_s.mean, cfddem's CFD step, refined at a fixed DEM step) or
+cfddem's DEM step at a fixed CFD step (coupling: more DEM sub-steps per coupling interval).
+
+Quantities: every number the claims use (analysis.claims) per case -- steady slug speed per phase,
+time to 90 %, rise or fall of the centre of mass, speed ratio after / before an event, layer speeds
+and rises, onset of lift -- and each claim row's own value (case = the row's cases, quantity
+"claim<k>#<row>", list elements as [i]), evaluated at every level where all its cases were run, so
+that ratios between cases carry their correlated errors.
+
+Outputs (analysis.convergence does the estimates):
+  convergence.csv  simulator, case, quantity, axis, level, h_cm, dt_s, value   (one row per run level)
+  bands.csv        simulator, case, quantity, axis, value_finest, value_extrapolated, observed_order,
+                   convergence, levels, band_abs, band_rel, + value_production, band_production_abs,
+                   order_used, order_source, safety, notes.  Per axis: value_finest / band_abs are the
+                   finest level's (Celik's GCI_fine); band_production_abs is the band of the production
+                   run.  axis = combined: one row per simulator, case and quantity, about the production
+                   run (the one level every axis shares): value_finest = its value, band_abs = the
+                   root-sum-square of the axes' production bands, value_extrapolated = production + the
+                   axes' corrections, convergence = the least favourable axis.
+  trajectories/<simulator>/<case>.csv   t_s and per trajectory its production value, band per axis and
+                   combined band at every common output time.
+"""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from . import claims as claims_mod
+from .convergence import combine, combined_extrapolation, estimate, trajectory_band, worst, common_times
+from .metrics import flow_speed
+
+CONVERGENCE_COLUMNS = ["simulator", "case", "quantity", "axis", "level", "h_cm", "dt_s", "value"]
+BAND_COLUMNS = ["simulator", "case", "quantity", "axis", "value_finest", "value_extrapolated", "observed_order",
+                "convergence", "levels", "band_abs", "band_rel", "value_production", "band_production_abs",
+                "order_used", "order_source", "safety", "notes"]
+TRAJECTORY_COLUMNS = ["com_x_cm", "com_y_cm", "com_z_cm", "vel_x_cm_s", "vel_y_cm_s", "vel_z_cm_s",
+                      "slug_speed_cm_s"]
+AXES = ("space", "time", "coupling")
+COMBINED = "combined"
+
+
+# ---------------------------------------------------------------------------------------------
+# one level: its metrics, step sizes and quantities
+# ---------------------------------------------------------------------------------------------
+class Level:
+    def __init__(self, path):
+        from .runs import load_run
+        self.path = Path(path)
+        self.run = load_run(self.path)
+        mj = self.path / "metrics.json"
+        if mj.exists():
+            self.metrics = json.loads(mj.read_text())
+        else:
+            from .metrics import run_metrics
+            self.metrics = run_metrics(self.run)
+
+    @property
+    def h_cm(self) -> float:
+        from .crossval import spacing_cm
+        return spacing_cm(self.run)
+
+    @property
+    def dt_s(self) -> float:
+        info = self.run.info
+        if self.run.simulator == "cfddem":
+            dt = (info.get("settings") or {}).get("dt")
+            return float(dt if dt is not None else self.run.case["cfddem"]["dt_s"])
+        try:
+            return float(info["dt_s"]["mean"])
+        except (KeyError, TypeError):
+            return math.nan
+
+    @property
+    def dt_dem_s(self) -> float:
+        """cfddem's DEM step [s] (cfddem.dt_s / cfddem.coupling_interval)."""
+        dt = (self.run.info.get("settings") or {}).get("dt_dem")
+        if dt is None:
+            c = self.run.case.get("cfddem") or {}
+            return float(c["dt_s"]) / float(c["coupling_interval"]) if c else math.nan
+        return float(dt)
+
+    def step(self, axis) -> float:
+        if axis == "space":
+            return self.h_cm
+        if axis == "time":
+            return self.dt_s
+        if axis == "coupling":
+            return self.dt_dem_s
+        raise ValueError(f"axis {axis!r}: expected one of {AXES}")
+
+
+def quantities(m: dict) -> dict:
+    """Scalar quantities of one run's metrics (analysis.metrics.run_metrics)."""
+    q = {}
+    for k in ("slug_speed_steady_cm_s", "time_to_90pct_s", "com_up_change_cm", "com_up_max_rise_cm",
+              "slug_speed_final_cm_s", "lift_onset_s"):
+        if m.get(k) is not None:
+            q[k] = float(m[k])
+    ph = m.get("phases") or []
+    if len(ph) > 1:
+        for k, p in enumerate(ph):
+            for key in ("slug_speed_steady_cm_s", "time_to_90pct_s", "com_up_change_cm"):
+                q[f"phase{k}.{key}"] = float(p[key])
+        u0 = ph[0]["slug_speed_steady_cm_s"]
+        q["speed_ratio_after_event"] = float(ph[1]["slug_speed_steady_cm_s"] / u0) if u0 else math.nan
+    for key in ("layer_speed_initial_cm_s", "layer_up_change_cm"):
+        for i, v in enumerate(m.get(key) or []):
+            q[f"{key}[{i}]"] = float(v)
+    return q
+
+
+def _elements(value):
+    """A claim value as {suffix: number}: '' for a number, '[i]' for a list's elements."""
+    if value is None:
+        return {}
+    if isinstance(value, (list, tuple)):
+        return {f"[{i}]": (float(v) if v is not None else math.nan) for i, v in enumerate(value)}
+    return {"": float(value)}
+
+
+def claim_quantities(metrics_by_case: dict) -> dict:
+    """{(cases, 'claim<k>#<row>' + element): value} of the claims evaluated on one level's metrics."""
+    out = {}
+    for j, r in enumerate(claims_mod.evaluate(metrics_by_case)):
+        for suffix, v in _elements(r["value"]).items():
+            out[(r["cases"], f"claim{r['claim']}#{j}{suffix}")] = v
+    return out
+
+
+# ---------------------------------------------------------------------------------------------
+# the study
+# ---------------------------------------------------------------------------------------------
+def _check_spec(spec):
+    for key in ("simulator", "production", "axes"):
+        if key not in spec:
+            raise KeyError(f"convergence spec: key {key!r} missing")
+    for axis, a in spec["axes"].items():
+        if axis not in AXES:
+            raise ValueError(f"convergence spec: axis {axis!r}: expected one of {AXES}")
+        if spec["production"] not in a["levels"]:
+            raise ValueError(f"convergence spec: axis {axis!r}: the production run {spec['production']!r} "
+                             f"is not one of its levels {a['levels']}")
+        if len(set(a["levels"])) != len(a["levels"]):
+            raise ValueError(f"convergence spec: axis {axis!r}: a level is listed twice")
+
+
+def study(results, spec) -> tuple[list[dict], list[dict], dict]:
+    """(convergence rows, band rows, {case: trajectory DataFrame}) of one simulator."""
+    _check_spec(spec)
+    results, sim, prod = Path(results), spec["simulator"], spec["production"]
+    cases = list(dict.fromkeys(list(spec.get("cases") or []) + [c for a in spec["axes"].values() for c in a["cases"]]))
+    cache = {}
+
+    def level(name, case):
+        if (name, case) not in cache:
+            cache[name, case] = Level(results / name / case)
+        return cache[name, case]
+
+    conv_rows, per_axis = [], {}     # per_axis[(case, quantity)][axis] = (steps, values, production step)
+    traj_levels = {}                 # traj_levels[case][axis] = [(step, Level)]
+    for axis, a in spec["axes"].items():
+        lv = {c: [(name, level(name, c)) for name in a["levels"]] for c in a["cases"]}
+        for case, runs in lv.items():
+            traj_levels.setdefault(case, {})[axis] = (float(a["formal_order"]), [(L.step(axis), L) for _, L in runs])
+            qs = [(name, L, quantities(L.metrics)) for name, L in runs]
+            for name, L, q in qs:
+                for key, v in q.items():
+                    conv_rows.append({"simulator": sim, "case": case, "quantity": key, "axis": axis, "level": name,
+                                      "h_cm": L.h_cm, "dt_s": L.dt_s, "value": v})
+            for key in dict.fromkeys(k for _, _, q in qs for k in q):
+                per_axis.setdefault((case, key), {})[axis] = (
+                    [L.step(axis) for _, L, _ in qs], [q.get(key, math.nan) for _, _, q in qs],
+                    level(prod, case).step(axis), a)
+        # claims at each level: every case of this axis at that level
+        by_level = [(name, {c: lv[c][k][1].metrics for c in lv}) for k, name in enumerate(a["levels"])]
+        steps = {name: {c: lv[c][k][1].step(axis) for c in lv} for k, name in enumerate(a["levels"])}
+        cq = [(name, claim_quantities(ms)) for name, ms in by_level]
+        for (cs, key) in dict.fromkeys(k for _, q in cq for k in q):
+            members = cs.split(" vs ")
+            if not all(c in lv for c in members):
+                continue
+            vals = [q.get((cs, key), math.nan) for _, q in cq]
+            # the claim's step: that of its first case (all its cases share the level's settings)
+            st = [steps[name][members[0]] for name, _ in cq]
+            for (name, _), s, v in zip(cq, st, vals):
+                conv_rows.append({"simulator": sim, "case": cs, "quantity": key, "axis": axis, "level": name,
+                                  "h_cm": s if axis == "space" else math.nan,
+                                  "dt_s": s if axis != "space" else math.nan, "value": v})
+            per_axis.setdefault((cs, key), {})[axis] = (st, vals, steps[prod][members[0]], a)
+    # production values of every case and claim, also where no axis has levels
+    prod_q = {}
+    for c in cases:
+        for key, v in quantities(level(prod, c).metrics).items():
+            prod_q[(c, key)] = v
+    prod_q.update(claim_quantities({c: level(prod, c).metrics for c in cases}))
+    band_rows = []
+    for (case, key), v_prod in prod_q.items():
+        axes = per_axis.get((case, key), {})
+        band_rows += _band_rows(sim, case, key, v_prod, axes)
+    traj = {case: trajectory_frame(level(prod, case), axes) for case, axes in traj_levels.items()}
+    return conv_rows, band_rows, traj
+
+
+def _rel(b, v):
+    return abs(b / v) if v and math.isfinite(v) and math.isfinite(b) else math.nan
+
+
+def _band_rows(sim, case, key, v_prod, axes) -> list[dict]:
+    rows, prod_bands, exts, kinds, levels = [], [], [], [], []
+    for axis, (steps, vals, prod_step, a) in axes.items():
+        e = estimate(steps, vals, assumed_order=float(a["formal_order"]),
+                     order_max=float(a["formal_order"]) if a.get("cap_order", True) else None)
+        bp = e.band_at(prod_step)
+        prod_bands.append(bp)
+        exts.append(e.extrapolated)
+        kinds.append(e.convergence)
+        levels.append(f"{axis} {e.levels}")
+        rows.append({"simulator": sim, "case": case, "quantity": key, "axis": axis,
+                     "value_finest": e.finest if e.values else math.nan, "value_extrapolated": e.extrapolated,
+                     "observed_order": e.observed_order, "convergence": e.convergence, "levels": e.levels,
+                     "band_abs": e.band, "band_rel": _rel(e.band, e.finest if e.values else math.nan),
+                     "value_production": v_prod, "band_production_abs": bp, "order_used": e.order,
+                     "order_source": e.order_source, "safety": e.safety, "notes": "; ".join(e.notes)})
+    band = combine(prod_bands) if prod_bands else math.nan
+    ext = combined_extrapolation(v_prod, exts) if exts and math.isfinite(v_prod) else math.nan
+    rows.append({"simulator": sim, "case": case, "quantity": key, "axis": COMBINED, "value_finest": v_prod,
+                 "value_extrapolated": ext, "observed_order": math.nan,
+                 "convergence": worst(kinds) if kinds else "single level", "levels": ", ".join(levels) or "1",
+                 "band_abs": band, "band_rel": _rel(band, v_prod), "value_production": v_prod,
+                 "band_production_abs": band, "order_used": math.nan,
+                 "order_source": "rss of axes" if kinds else "none", "safety": math.nan,
+                 "notes": "" if kinds else "no levels: no band"})
+    return rows
+
+
+def _trajectories(run) -> pd.DataFrame:
+    df = run.slug.copy()
+    df["slug_speed_cm_s"] = flow_speed(df, run.case)
+    return df
+
+
+def trajectory_frame(production, axes) -> pd.DataFrame:
+    """Band over time of each trajectory of a case (see the module docstring).
+    axes: {axis: (formal order, [(step, Level)])}."""
+    series = {axis: (order, [(s, _trajectories(L.run)) for s, L in lv]) for axis, (order, lv) in axes.items()}
+    t = common_times([(df["t_s"].to_numpy(), None) for _, lv in series.values() for _, df in lv])
+    p = _trajectories(production.run)
+    out = {"t_s": t}
+    for col in TRAJECTORY_COLUMNS:
+        out[col] = np.interp(t, p["t_s"].to_numpy(), p[col].to_numpy())
+        bands = []
+        for axis, (order, lv) in series.items():
+            _, _, b, _ = trajectory_band([s for s, _ in lv],
+                                         [(df["t_s"].to_numpy(), df[col].to_numpy()) for _, df in lv],
+                                         production.step(axis), assumed_order=order, order_max=order, times=t)
+            out[f"{col}_band_{axis}"] = b
+            bands.append(b)
+        out[f"{col}_band"] = np.sqrt(np.sum(np.square(bands), axis=0))
+    return pd.DataFrame(out)
+
+
+def run_study(results, specs, conv_csv, bands_csv, traj_dir) -> pd.DataFrame:
+    """All simulators' studies into the two tables and the trajectory files."""
+    conv, bands = [], []
+    traj_dir = Path(traj_dir)
+    for spec in specs:
+        c, b, tr = study(results, spec)
+        conv += c
+        bands += b
+        for case, df in tr.items():
+            p = traj_dir / spec["simulator"] / f"{case}.csv"
+            p.parent.mkdir(parents=True, exist_ok=True)
+            df.to_csv(p, index=False, float_format="%.8g")
+    from slugflow.runio import atomic_write_text
+    atomic_write_text(conv_csv, pd.DataFrame(conv, columns=CONVERGENCE_COLUMNS).to_csv(index=False, float_format="%.8g"))
+    bdf = pd.DataFrame(bands, columns=BAND_COLUMNS)
+    atomic_write_text(bands_csv, bdf.to_csv(index=False, float_format="%.8g"))
+    return bdf
+
+
+# ---------------------------------------------------------------------------------------------
+# reading bands back
+# ---------------------------------------------------------------------------------------------
+def load_bands(path) -> pd.DataFrame:
+    return pd.read_csv(path, keep_default_na=False, na_values=[""])
+
+
+def claim_band(bands: pd.DataFrame, simulator, row_index, claim, cases, value):
+    """The combined band of a claim row's value (a number, or a list per element); None if absent."""
+    if bands is None or value is None:
+        return None
+    b = bands[(bands["simulator"] == simulator) & (bands["axis"] == COMBINED) & (bands["case"] == cases)]
+    key = f"claim{claim}#{row_index}"
+    els = _elements(value)
+    out = []
+    for suffix in els:
+        r = b[b["quantity"] == key + suffix]
+        if r.empty:
+            return None
+        out.append(float(r["band_abs"].iloc[0]))
+    if not out or any(not math.isfinite(x) for x in out):
+        return None
+    return out if isinstance(value, (list, tuple)) else out[0]

@@ -1,0 +1,136 @@
+# Configuration-derived names and helpers of the convergence levels (no rules here; the rules are in
+# convergence.smk).  Reads the profile key `convergence`; uses the helpers of common.smk.
+import json
+
+CONV = PROF.get("convergence") or {}
+CONV_DEFAULT = bool(CONV.get("default_target", False))
+CONV_SIMS = [s for s in SIMULATORS if s in CONV]
+CONV_COMMITTED = "docs/results"      # committed results of the full profile (bands.csv, convergence/)
+
+
+def _conv_error(key, value, why):
+    raise ValueError(f"config: key 'profiles.{PROFILE}.convergence.{key}' = {value!r}: {why}")
+
+
+def _other_rule_dirs(sim, case):
+    """Run directories of (sim, case) that other rules make in this profile."""
+    dirs = {sim}
+    if res2_dir(sim, case):
+        dirs.add(f"{sim}-res2")
+    if sim == "dlm":
+        dirs |= {d for d, cs in (("dlm-dt2", DT2_CASES), ("dlm-hertz", HERTZ_CASES),
+                                 ("dlm-hertz-res2", HERTZ2_CASES)) if case in cs}
+    return dirs
+
+
+RESERVED_DIRS = {"dlm", "cfddem", "dlm-res2", "cfddem-res2", "dlm-dt2", "dlm-hertz", "dlm-hertz-res2"}
+LEVEL_SETS = {}      # run directory name -> its `set`
+CONV_AXES = {}       # sim -> axis -> {"formal_order", "cases", "levels"}
+for _sim in CONV_SIMS:
+    for _axis, _a in CONV[_sim].items():
+        _cases = list(_a.get("cases") or CASES)
+        for _c in _cases:
+            if _c not in CASES:
+                _conv_error(f"{_sim}.{_axis}.cases", _c, "not in 'cases'")
+        _names = []
+        for _lv in _a["levels"]:
+            _n = _lv["name"]
+            if "set" in _lv:
+                if _n in RESERVED_DIRS or not _n.startswith(f"{_sim}-"):
+                    _conv_error(f"{_sim}.{_axis}.levels", _n, f"a level with `set` needs a name '{_sim}-<suffix>' "
+                                f"other than {', '.join(sorted(RESERVED_DIRS))}")
+                if LEVEL_SETS.get(_n, _lv["set"]) != _lv["set"]:
+                    _conv_error(f"{_sim}.{_axis}.levels", _n, "defined twice with different `set`")
+                LEVEL_SETS[_n] = _lv["set"]
+            else:
+                for _c in _cases:
+                    if _n not in _other_rule_dirs(_sim, _c):
+                        _conv_error(f"{_sim}.{_axis}.levels", _n, f"no rule of this profile makes {_n}/{_c} "
+                                    "(give the level a `set`, or run that case there)")
+            _names.append(_n)
+        if _sim not in _names:
+            _conv_error(f"{_sim}.{_axis}.levels", _names, f"the production run {_sim} must be one of the levels")
+        CONV_AXES.setdefault(_sim, {})[_axis] = {"formal_order": float(_a["formal_order"]), "cases": _cases,
+                                                 "levels": _names}
+
+
+def conv_specs():
+    return [{"simulator": s, "production": s, "cases": CASES, "axes": CONV_AXES[s]} for s in CONV_SIMS]
+
+
+def conv_run_files():
+    out = []
+    for s, axes in CONV_AXES.items():
+        for a in axes.values():
+            out += [f for n in a["levels"] for c in a["cases"]
+                    for f in (f"{RES}/{n}/{c}/slug.csv", f"{RES}/{n}/{c}/run.json")]
+    return sorted(set(out))
+
+
+def conv_trajectory_files():
+    return sorted({f"{RES}/convergence/{s}/{c}.csv" for s, axes in CONV_AXES.items()
+                   for a in axes.values() for c in a["cases"]})
+
+
+def conv_bands_input():
+    """<results>/bands.csv as an input where this run makes it or an earlier `make convergence` did."""
+    if CONV_SIMS and (CONV_DEFAULT or Path(f"{RES}/bands.csv").exists()):
+        return [f"{RES}/bands.csv"]
+    return []
+
+
+def conv_bands_args():
+    """--bands and --bands-source for the claims and report commands."""
+    if conv_bands_input():
+        src = f"{RES}/bands.csv (convergence levels of this profile)"
+        return f"--bands {shlex.quote(f'{RES}/bands.csv')} --bands-source {shlex.quote(src)}"
+    committed = f"{CONV_COMMITTED}/bands.csv"
+    if PROFILE == "full" and Path(workflow.basedir, committed).exists():
+        src = (f"committed {committed} (the convergence levels were not run here: `make convergence`; "
+               "its README and notes say which runs and scheme they come from)")
+        return f"--bands {shlex.quote(committed)} --bands-source {shlex.quote(src)}"
+    return ""
+
+
+def conv_trajectory(sim, case):
+    """(path, is_input) of the trajectory bands of (sim, case), or (None, False)."""
+    p = f"{RES}/convergence/{sim}/{case}.csv"
+    if conv_bands_input() and p in conv_trajectory_files():
+        return p, True
+    committed = f"{CONV_COMMITTED}/convergence/{sim}/{case}.csv"
+    if PROFILE == "full" and Path(workflow.basedir, committed).exists():
+        return committed, False
+    return None, False
+
+
+def conv_compare_inputs(cmp, case):
+    if cmp != "compare":
+        return []
+    return [p for p, is_input in (conv_trajectory(s, case) for s in ("dlm", "cfddem")) if is_input]
+
+
+def conv_compare_args(cmp, case):
+    if cmp != "compare":
+        return ""
+    args = []
+    for role, s in (("test", "dlm"), ("ref", "cfddem")):
+        p, _ = conv_trajectory(s, case)
+        if p:
+            args += [f"--bands-{role}", shlex.quote(p)]
+    return " ".join(args)
+
+
+def level_sim(name):
+    return name.split("-", 1)[0]
+
+
+def level_command(name, case):
+    sim = level_sim(name)
+    extra = " ".join(f"--set {shlex.quote(o)}" for o in case_overrides(f"cases/{case}.yaml", {"set": LEVEL_SETS[name]}))
+    outdir = shlex.quote(f"{RES}/{name}/{case}")
+    if sim == "dlm":
+        return (f"{DLM} run cases/{case}.yaml --out {outdir} {set_args(case)} {extra} --set dlm.threads={THREADS} "
+                f"{resume_arg(f'{RES}/{name}/{case}')}")
+    cell = (f" --set cfddem.cell_size_cm={float(PROF['cfddem_cell_size_cm'])!r}"
+            if PROF.get("cfddem_cell_size_cm") is not None else "")
+    return f"{PYTHON} -m cfddem run cases/{case}.yaml --out {outdir} {set_args(case)}{cell} {extra}"
