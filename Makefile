@@ -1,5 +1,5 @@
 # Two commands do everything (README.md):  make figures   and   make test
-.PHONY: setup setup-python figures smoke test test-fast bench lint
+.PHONY: setup setup-python figures smoke test test-fast bench lint convergence convergence-cost
 SNAKE := .venv/bin/snakemake
 
 setup:                 ## Python env + CFD-DEM build (Debian packages, OpenFOAM app)
@@ -10,6 +10,13 @@ setup-python:
 
 figures: setup         ## full profile: every case, every figure, summary + claims tables
 	$(SNAKE) --cores 2
+
+convergence: setup    ## convergence levels of the full profile (about 5 h on 2 cores, see docs/convergence.md), then the report with their bands
+	$(SNAKE) --cores 2 convergence
+	$(SNAKE) --cores 2
+
+convergence-cost: setup-python   ## estimated wall time of each convergence level, from the committed runs' run.json
+	.venv/bin/python -m analysis.cost --runs docs/results
 
 smoke: setup           ## the small smoke profile of the whole workflow (results/smoke)
 	$(SNAKE) --cores 2 --config profile=smoke

@@ -1,0 +1,114 @@
+"""Wall-time estimate of the convergence levels from the production runs' run.json (ms/step, steps).
+
+Per level with `set` (config convergence), scaled from the production run of the same case:
+  dlm   cells x (h0/h)^3 per step (the FFT solves and the advection are linear in the cells up to the
+        log of the FFT), steps x the time-step ratio: h0/h on the CFL-limited steps (run.json
+        dt_s.steps_limited_by), max(dt_max0/dt_max, cfl0/cfl) for a time level.
+  cfddem  the CFD part (timings_s.cfd_s + coupling_s) x cells ratio (cfddem.casegen.mesh_counts) x CFD
+        steps ratio, the DEM part (dem_s) x DEM steps ratio.
+Upper-ish bounds for a quiet machine; the runs behind them were timed on a loaded one.
+"""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+from slugflow.case import load_case
+
+
+def _get(case, key):
+    d = case
+    for k in key.split("."):
+        d = d[k]
+    return d
+
+
+def _apply(case, sets):
+    import copy
+    c = copy.deepcopy(case)
+    for key, v in sets.items():
+        d = c
+        *head, last = key.split(".")
+        for k in head:
+            d = d.setdefault(k, {})
+        d[last] = v
+    return c
+
+
+def level_seconds(info: dict, sets: dict) -> float:
+    """Estimated wall time [s] of a level with overrides `sets` from the production run's run.json."""
+    case = info["case"]
+    new = _apply(case, sets)
+    if info.get("simulator") == "cfddem":
+        from cfddem.casegen import mesh_counts
+        t = info.get("timings_s") or {}
+        n0, n1 = mesh_counts(case), mesh_counts(new)
+        cells = math.prod(n1) / math.prod(n0)
+        cfd = case["cfddem"]["dt_s"] / new["cfddem"]["dt_s"]
+        dem = (case["cfddem"]["dt_s"] / case["cfddem"]["coupling_interval"]) / (
+            new["cfddem"]["dt_s"] / new["cfddem"]["coupling_interval"])
+        if not t:
+            return float(info["wall_time_s"]) * cells * max(cfd, dem)
+        return (t["cfd_s"] + t["coupling_s"]) * cells * cfd + t["dem_s"] * dem
+    d0, d1 = case["dlm"], new["dlm"]
+    r_h = d0["h_cm"] / d1["h_cm"]
+    limited = (info.get("dt_s") or {}).get("steps_limited_by") or {}
+    n = max(1, sum(limited.values())) if limited else 1
+    cfl_share = limited.get("cfl", n) / n
+    r_dt = max(d0["dt_max_s"] / d1["dt_max_s"], d0["cfl"] / d1["cfl"])
+    steps = info["steps"] * r_dt * (cfl_share * r_h + (1 - cfl_share))
+    return steps * info["ms_per_step"] * 1e-3 * r_h ** 3
+
+
+def estimate(config: dict, profile: str, runs_dir) -> list[dict]:
+    """One row per level run: simulator, level, case, estimated seconds."""
+    prof = config["profiles"][profile]
+    conv = prof.get("convergence") or {}
+    rows = []
+    for sim in config["simulators"]:
+        seen = set()
+        for axis, a in (conv.get(sim) or {}).items():
+            for lv in a["levels"]:
+                if "set" not in lv or lv["name"] in seen:
+                    continue
+                seen.add(lv["name"])
+                for case in a.get("cases") or config["cases"]:
+                    p = Path(runs_dir) / sim / case / "run.json"
+                    if not p.exists():
+                        rows.append({"simulator": sim, "level": lv["name"], "case": case, "seconds": math.nan})
+                        continue
+                    info = json.loads(p.read_text())
+                    try:
+                        s = level_seconds(info, lv["set"])
+                    except Exception as exc:      # e.g. a mesh cfddem cannot make yet
+                        s, note = math.nan, f"{type(exc).__name__}: {exc}"
+                    else:
+                        note = ""
+                    rows.append({"simulator": sim, "level": lv["name"], "case": case, "seconds": s, "note": note})
+    return rows
+
+
+def main(argv=None):
+    import argparse
+
+    import pandas as pd
+    import yaml
+    ap = argparse.ArgumentParser(prog="python -m analysis.cost", description=__doc__.splitlines()[0])
+    ap.add_argument("--config", default="config/config.yaml")
+    ap.add_argument("--profile", default="full")
+    ap.add_argument("--runs", default="docs/results", help="folder with <sim>/<case>/run.json of the production runs")
+    a = ap.parse_args(argv)
+    cfg = yaml.safe_load(Path(a.config).read_text())
+    df = pd.DataFrame(estimate(cfg, a.profile, a.runs))
+    pd.set_option("display.width", 200)
+    print(df.to_string(index=False, float_format=lambda v: f"{v:.0f}"))
+    tot = df.groupby("level")["seconds"].sum()
+    print("\nper level (s):\n" + tot.to_string(float_format=lambda v: f"{v:.0f}"))
+    total = df["seconds"].sum()
+    print(f"\ntotal {total:.0f} s = {total / 3600:.1f} h of simulator time; with 2 cores and threads_per_run 2, "
+          f"about {total / 3600:.1f} h elapsed (dlm runs use both cores; cfddem runs one each)")
+
+
+if __name__ == "__main__":
+    main()
