@@ -272,6 +272,30 @@ def trajectory_frame(production, axes) -> pd.DataFrame:
     return pd.DataFrame(out)
 
 
+def specs_from_config(config: dict, profile: str, results=None) -> list[dict]:
+    """The study specs of a profile's `convergence` key.  With `results`, only the levels whose run
+    directories exist there, and per axis only the cases with at least two of them (e.g. the committed
+    runs of docs/results: two levels, assumed order)."""
+    conv = config["profiles"][profile].get("convergence") or {}
+    cases = list(config["cases"])
+    specs = []
+    for sim in config["simulators"]:
+        if sim not in conv:
+            continue
+        axes = {}
+        for axis, a in conv[sim].items():
+            names = [lv["name"] for lv in a["levels"]]
+            acases = list(a.get("cases") or cases)
+            if results is not None:
+                have = lambda n, c: (Path(results) / n / c / "run.json").exists()
+                acases = [c for c in acases if have(sim, c) and sum(have(n, c) for n in names) >= 2]
+                names = [n for n in names if all(have(n, c) for c in acases)] if acases else []
+            if acases and len(names) >= 2:
+                axes[axis] = {"formal_order": float(a["formal_order"]), "cases": acases, "levels": names}
+        specs.append({"simulator": sim, "production": sim, "cases": cases, "axes": axes})
+    return specs
+
+
 def run_study(results, specs, conv_csv, bands_csv, traj_dir) -> pd.DataFrame:
     """All simulators' studies into the two tables and the trajectory files."""
     conv, bands = [], []
@@ -283,7 +307,7 @@ def run_study(results, specs, conv_csv, bands_csv, traj_dir) -> pd.DataFrame:
         for case, df in tr.items():
             p = traj_dir / spec["simulator"] / f"{case}.csv"
             p.parent.mkdir(parents=True, exist_ok=True)
-            df.to_csv(p, index=False, float_format="%.8g")
+            df.to_csv(p, index=False, float_format="%.6g")
     from slugflow.runio import atomic_write_text
     atomic_write_text(conv_csv, pd.DataFrame(conv, columns=CONVERGENCE_COLUMNS).to_csv(index=False, float_format="%.8g"))
     bdf = pd.DataFrame(bands, columns=BAND_COLUMNS)
@@ -298,17 +322,19 @@ def load_bands(path) -> pd.DataFrame:
     return pd.read_csv(path, keep_default_na=False, na_values=[""])
 
 
-def claim_band(bands: pd.DataFrame, simulator, row_index, claim, cases, value):
-    """The combined band of a claim row's value (a number, or a list per element); None if absent."""
+def claim_band(bands: pd.DataFrame, simulator, row_index, claim, cases, value, rel_tol=1e-6):
+    """The combined band of a claim row's value (a number, or a list per element); None if absent, or
+    if bands.csv's production value differs from `value` (bands of other runs, e.g. of an older scheme,
+    or a claims table whose rows moved, never attach to this one)."""
     if bands is None or value is None:
         return None
     b = bands[(bands["simulator"] == simulator) & (bands["axis"] == COMBINED) & (bands["case"] == cases)]
     key = f"claim{claim}#{row_index}"
     els = _elements(value)
     out = []
-    for suffix in els:
+    for suffix, v in els.items():
         r = b[b["quantity"] == key + suffix]
-        if r.empty:
+        if r.empty or not math.isclose(float(r["value_production"].iloc[0]), v, rel_tol=rel_tol, abs_tol=1e-12):
             return None
         out.append(float(r["band_abs"].iloc[0]))
     if not out or any(not math.isfinite(x) for x in out):

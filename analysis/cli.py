@@ -9,7 +9,8 @@
   compare TEST_RUN REF_RUN OUTDIR [--test2 RUN --order-test P] [--ref2 RUN --order-ref P]
           [--test-dt2 RUN --order-test-dt Q] [--bands-test CSV] [--bands-ref CSV]
                                                 dlm vs cfddem for one case (analysis.crossval)
-  convergence --results RES --spec JSON --convergence-csv C --bands-csv B --trajectories DIR
+  convergence --results RES (--spec JSON | --config CFG [--profile P] [--available-only])
+              --convergence-csv C --bands-csv B --trajectories DIR
                                                 three-level bands of every claim quantity (analysis.bands)
   report  --out report.md --results RES ...     the single report (analysis.report)
   index   --out index.html [--summary C] [--claims C] [--walls C] PNG..
@@ -57,10 +58,17 @@ def _claims(a):
 
 
 def _convergence(a):
-    from .bands import run_study
-    specs = json.loads(a.spec)
-    run_study(a.results, specs if isinstance(specs, list) else [specs], a.convergence_csv, a.bands_csv,
-              a.trajectories)
+    from .bands import run_study, specs_from_config
+    if a.spec:
+        specs = json.loads(a.spec)
+        specs = specs if isinstance(specs, list) else [specs]
+    elif a.config:
+        import yaml
+        specs = specs_from_config(yaml.safe_load(Path(a.config).read_text()), a.profile,
+                                  a.results if a.available_only else None)
+    else:
+        raise ValueError("convergence: give --spec or --config")
+    run_study(a.results, specs, a.convergence_csv, a.bands_csv, a.trajectories)
 
 
 def _walls(a):
@@ -138,7 +146,11 @@ def main(argv=None):
     p.set_defaults(f=_compare)
     p = sub.add_parser("convergence")
     p.add_argument("--results", required=True, help="results folder holding the level run directories")
-    p.add_argument("--spec", required=True, help="JSON: one simulator's spec or a list (analysis.bands)")
+    p.add_argument("--spec", help="JSON: one simulator's spec or a list (analysis.bands)")
+    p.add_argument("--config", help="instead of --spec: the profile's convergence key of this config file")
+    p.add_argument("--profile", default="full")
+    p.add_argument("--available-only", action="store_true",
+                   help="with --config: only the levels whose run directories exist under --results")
     p.add_argument("--convergence-csv", required=True); p.add_argument("--bands-csv", required=True)
     p.add_argument("--trajectories", required=True, help="folder of the trajectory bands")
     p.set_defaults(f=_convergence)

@@ -180,8 +180,8 @@ def band_table(bands: pd.DataFrame) -> pd.DataFrame:
                 ax = bands[(bands["simulator"] == sim) & (bands["case"] == case) & (bands["quantity"] == q)
                            & (bands["axis"] != "combined")]
                 row["order per axis"] = ", ".join(
-                    f"{a.axis} {a.order_used:.2g} ({a.order_source})" for a in ax.itertuples()
-                    if isinstance(a.order_used, float) and math.isfinite(a.order_used)) or "-"
+                    f"{a.axis} {a.convergence}" if a.order_source in ("spread", "exact", "none")
+                    else f"{a.axis} {a.order_used:.2g} ({a.order_source})" for a in ax.itertuples()) or "-"
         rows.append(row)
     return pd.DataFrame(rows)
 

@@ -66,6 +66,11 @@ def test_dry_run_plans_every_step(profile, prefix, tmp_path):
                 for s in SIMULATORS]
     if {"dlm", "cfddem"} <= set(SIMULATORS):
         planned.append(("compare", n + n_hz))
+    conv = prof.get("convergence") or {}
+    if conv.get("default_target"):       # convergence levels in the default target (smoke)
+        n_set = len({lv["name"] + "/" + c for s in SIMULATORS for a in (conv.get(s) or {}).values()
+                     for lv in a["levels"] if "set" in lv for c in a.get("cases", CASES)})
+        planned += [("level_run", n_set), ("convergence_tables", 1)]
     for rule, count in planned:
         assert any(line.split()[:2] == [rule, str(count)] for line in out.splitlines()), (rule, out[-2000:])
     assert f"{prefix}/dlm/C/slug.csv" in out and f"{prefix}/index.html" in out
@@ -155,6 +160,8 @@ def check_smoke_outputs(repo: Path, simulator_label: str):
         assert table["agree_within_band"].iloc[0] in ("yes", "no")    # case A has a second resolution
         assert float(table[f"band_{simulator_label}_time_cm_s"].iloc[0]) >= 0   # ... and a second time step
         assert table["contact"].iloc[0] == "thesis vs liggghts"
+        shaded = json.loads((res / "compare" / "A" / "compare.json").read_text())["trajectory_bands"]
+        assert set(shaded) == {"test", "ref"}        # overlay.png shades both methods' bands
         # matched contact (smoke: case A): dlm with the Hertz law against cfddem, and the split of the
         # difference into contact and coupling parts in the report
         hz = pd.read_csv(res / "compare-hertz" / "A" / "compare.csv", keep_default_na=False)
@@ -163,6 +170,20 @@ def check_smoke_outputs(repo: Path, simulator_label: str):
         assert (repo / "results" / "smoke" / "dlm-hertz" / "A" / "run.json").exists()
         assert "### Matched contact: dlm with the Hertz law vs cfddem" in report
         assert "compare-hertz/A/overlay.png" in report and "coupling: hertz - cfddem" in report
+    # convergence levels of case A (smoke profile: three levels in space and time for dlm, and cfddem)
+    conv = pd.read_csv(res / "convergence.csv")
+    bands = pd.read_csv(res / "bands.csv", keep_default_na=False, na_values=[""])
+    a = conv[(conv["simulator"] == "dlm") & (conv["case"] == "A") & (conv["quantity"] == "slug_speed_steady_cm_s")]
+    assert sorted(a.groupby("axis")["level"].nunique().items()) == [("space", 3), ("time", 3)]
+    comb = bands[(bands["axis"] == "combined") & (bands["case"] == "A") & (bands["quantity"] == "slug_speed_steady_cm_s")]
+    assert set(comb["simulator"]) == {"dlm"} | ({"cfddem"} if "cfddem" in SIMULATORS else set())
+    assert (comb["band_abs"] >= 0).all() and set(bands["convergence"]) <= {
+        "monotone", "oscillatory", "divergent", "unobserved", "single level"}
+    assert (res / "convergence" / "dlm" / "A.csv").exists()
+    assert {"band", "verdict", "verdict_cfddem"} <= set(claims.columns) or "cfddem" not in SIMULATORS
+    assert set(claims["verdict"]) <= {"holds", "fails", "undecided"}
+    assert report.split("\n## ")[0].count("**Conclusion.**") == 1
+    assert "### Numerical bands from the convergence levels" in report
     for rule_log in ("summary", "claims", "index", "report"):
         assert (repo / "logs" / "smoke" / f"{rule_log}.log").exists()
         assert (repo / "benchmarks" / "smoke" / f"{rule_log}.tsv").exists()
