@@ -12,7 +12,7 @@ A scale of zero gives nan for the normalised values (never a silent 0 or inf).
 Slug metrics reuse ``analysis.metrics``: flow-direction speed, phases between events, steady value
 (window mean), time to 90 % of the change, centre-of-mass rise along the up axis.
 
-Richardson (Roache 1994, J. Fluids Eng. 116; Celik et al. 2008, J. Fluids Eng. 130 074001):
+Richardson (Roache 1994, J. Fluids Eng. 116; Celik et al. 2008, J. Fluids Eng. 130:078001):
 for a quantity f_h at spacings h, r h, r^2 h (fine, medium, coarse) the observed order is
 p = ln((f_c - f_m)/(f_m - f_f)) / ln r; with an order p (observed or assumed) two levels give the
 extrapolated value f_ext = f_f + (f_f - f_m)/(r^p - 1) and the fine level's error estimate
