@@ -1,0 +1,44 @@
+"""The profile key `convergence` (workflow/rules/convergence_levels.smk): bad levels are refused with
+one line naming the key and value, before anything runs; the smoke profile plans its levels."""
+from __future__ import annotations
+
+import pytest
+import yaml
+
+from test_workflow import repo_copy, snakemake
+
+
+def _with_levels(repo, levels):
+    cfg_path = repo / "config" / "config.yaml"
+    cfg = yaml.safe_load(cfg_path.read_text())
+    cfg["profiles"]["smoke"]["convergence"]["dlm"]["space"]["levels"] = levels
+    cfg_path.write_text(yaml.safe_dump(cfg, sort_keys=False))
+
+
+@pytest.mark.workflow
+@pytest.mark.parametrize("levels, axis, message", [
+    ([{"name": "dlm-res2"}, {"name": "dlm-h8", "set": {"dlm.h_cm": 0.025}}], "space",
+     "the production run dlm must be one of the levels"),
+    ([{"name": "dlm"}, {"name": "dlm-dt2", "set": {"dlm.h_cm": 0.025}}], "space", "a level with `set` needs a name"),
+    ([{"name": "dlm"}, {"name": "dlm-h8"}], "space", "no rule of this profile makes dlm-h8/A"),
+    # the time axis defines dlm-dt4 again, with its own `set`
+    ([{"name": "dlm"}, {"name": "dlm-dt4", "set": {"dlm.h_cm": 0.025}}], "time", "defined twice with different `set`"),
+])
+def test_bad_levels_are_refused(tmp_path, levels, axis, message):
+    repo = repo_copy(tmp_path / "repo")
+    _with_levels(repo, levels)
+    r = snakemake("-n", "--cores", "1", "--config", "profile=smoke", cwd=repo, timeout=300)
+    out = r.stdout + r.stderr
+    assert r.returncode != 0 and f"profiles.smoke.convergence.dlm.{axis}.levels" in out and message in out, out[-1500:]
+    assert not (repo / "results").exists()
+
+
+@pytest.mark.workflow
+def test_convergence_target_plans_the_levels(tmp_path):
+    repo = repo_copy(tmp_path / "repo")
+    r = snakemake("-n", "--cores", "1", "convergence", "--config", "profile=smoke", cwd=repo, timeout=300)
+    out = r.stdout + r.stderr
+    assert r.returncode == 0, out[-2000:]
+    for d in ("dlm-h8", "dlm-dt4", "cfddem-c04", "cfddem-dt2"):
+        assert f"results/smoke/{d}/A/slug.csv" in out
+    assert "results/smoke/bands.csv" in out and "results/smoke/convergence/dlm/A.csv" in out
