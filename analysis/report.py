@@ -191,8 +191,10 @@ def _short(metric: str) -> str:
     return m if len(m) <= 60 else m[:57] + "..."
 
 
-def conclusion(claims: pd.DataFrame, bands: pd.DataFrame | None, source: str) -> str:
-    """One paragraph: only what survives the numerical bands (verdict columns of claims.csv)."""
+def conclusion(claims: pd.DataFrame, bands: pd.DataFrame | None, source: str,
+               contact_split: pd.DataFrame | None = None) -> str:
+    """One paragraph: only what survives the numerical bands (verdict columns of claims.csv, the
+    steady speeds of bands.csv, the contact/coupling split with its bands)."""
     if "verdict" not in claims.columns:
         return ("**Conclusion.** The claims table carries no verdicts under numerical bands (no convergence "
                 "study): no claim is stated as surviving the bands.")
@@ -230,6 +232,13 @@ def conclusion(claims: pd.DataFrame, bands: pd.DataFrame | None, source: str) ->
                 res.setdefault(agreement(a["value_production"], a["band_abs"], b["value_production"],
                                          b["band_abs"]), []).append(str(case))
         text.append(" Steady slug speeds: " + "; ".join(f"{k} in {', '.join(v)}" for k, v in res.items()) + ".")
+    if contact_split is not None and not contact_split.empty and "coupling beyond band" in contact_split.columns:
+        parts = []
+        for col, what in (("coupling beyond band", "the fluid-coupling part (dlm hertz − cfddem)"),
+                          ("contact beyond band", "the contact-law part (dlm thesis − dlm hertz)")):
+            yes = list(contact_split.loc[contact_split[col] == "yes", "case"])
+            parts.append(f"{what} exceeds its band in {', '.join(map(str, yes)) if yes else 'no case'}")
+        text.append(" Of the dlm − cfddem speed difference, " + "; ".join(parts) + ".")
     return "".join(text)
 
 
@@ -262,14 +271,15 @@ def write_report(out, results, profile, readme, compare_csvs, claims_csv, figure
         from .bands import load_bands
         bands = load_bands(bands_csv)
     claims = pd.read_csv(claims_csv, keep_default_na=False)
+    main_csvs = [p for p in compare_csvs if not _is_hertz(p)]
+    hertz_csvs = [p for p in compare_csvs if _is_hertz(p)]
+    cmp, hz = compare_table(main_csvs), compare_table(hertz_csvs)
+    split = contact_decomposition(cmp, hz, bands) if not (cmp.empty or hz.empty) else None
     md = [f"# slugflow report, profile `{profile}`\n",
-          conclusion(claims, bands, bands_source) + "\n",
+          conclusion(claims, bands, bands_source, split) + "\n",
           "Contents: " + " · ".join(SECTIONS) + "\n"]
     # cross-validation
     md.append(f"## {SECTIONS[0]}\n")
-    main_csvs = [p for p in compare_csvs if not _is_hertz(p)]
-    hertz_csvs = [p for p in compare_csvs if _is_hertz(p)]
-    cmp = compare_table(main_csvs)
     if cmp.empty:
         md.append("Not run: the profile needs both simulators (config key `simulators`).\n")
     else:
@@ -281,7 +291,9 @@ def write_report(out, results, profile, readme, compare_csvs, claims_csv, figure
                   "band in time from its second time-step limit where run, also shown alone; empty where none "
                   "was run); *agree* = |difference| ≤ sum of the two bands; `steady_speed_dlm_dt0_cm_s` is dlm's speed "
                   "extrapolated to dt → 0 from its two time steps (first order). dlm uses the thesis's repulsion "
-                  "(eqs 12–13), cfddem LIGGGHTS's Hertz–Mindlin.\n")
+                  "(eqs 12–13), cfddem LIGGGHTS's Hertz–Mindlin. These bands are the comparison's own two-level "
+                  "estimates (space + time summed); the bands from the convergence levels, which the verdicts and "
+                  "the conclusion use, follow in the next subsection.\n")
         md.append(md_table(cmp.drop(columns=["test", "ref"])) + "\n")
         bands_png = Path(main_csvs[0]).parent.parent / "bands.png"
         from .crossval import fig_bands
@@ -305,7 +317,6 @@ def write_report(out, results, profile, readme, compare_csvs, claims_csv, figure
         md += [f"Per case: `{rel(Path(p).parent)}/compare.json` holds every number." for p in main_csvs[:1]]
         md.append("")
         md.append("### Matched contact: dlm with the Hertz law vs cfddem\n")
-        hz = compare_table(hertz_csvs)
         if hz.empty:
             md.append("Not run (profile key `matched_contact`).\n")
         else:
@@ -319,7 +330,7 @@ def write_report(out, results, profile, readme, compare_csvs, claims_csv, figure
                       "the matched law − cfddem (same contact law: resolved vs unresolved fluid coupling).\n")
             md.append("Bands of the two parts: the sum of the two runs' bands (each part is a difference of two "
                       "runs); *beyond band* = the part is larger than its band.\n")
-            md.append(md_table(contact_decomposition(cmp, hz, bands)) + "\n")
+            md.append(md_table(split) + "\n")
             md += [f"Per case: `{rel(Path(p).parent)}/compare.json`." for p in hertz_csvs[:1]]
             md.append("")
     # claims
