@@ -4,7 +4,7 @@ thesis-style figures, the thesis-claims table, summary tables and the figure ind
 Modules: ``runs`` (load a run directory), ``metrics`` (slug velocity, spin-up time, centre-of-mass
 rise, per-layer velocities), ``claims`` (chapter 6 conclusions as computed checks), ``figures``,
 ``tables`` (summary, claims, side-wall comparison), ``convergence`` (Celik et al. 2008 GCI: observed
-order, classification, bands), ``bands`` (the convergence study of a profile: convergence.csv, bands.csv,
+order, classification, bands), ``levels`` (the convergence study of a profile: convergence.csv, bands.csv,
 trajectory bands), ``verdicts`` (claim verdicts under bands), ``cost`` (time estimate of the levels), ``index`` (figure index page), ``profiles``
 (resolution profiles -> ``--set`` overrides), ``publish`` (small outputs -> docs/results), ``synthetic`` (run directories with known answers,
 for tests), ``cli`` (the commands the Snakemake rules call).

@@ -11,7 +11,7 @@
                                                 dlm vs cfddem for one case (analysis.crossval)
   convergence --results RES (--spec JSON | --config CFG [--profile P] [--available-only])
               --convergence-csv C --bands-csv B --trajectories DIR
-                                                three-level bands of every claim quantity (analysis.bands)
+                                                three-level bands of every claim quantity (analysis.levels)
   report  --out report.md --results RES ...     the single report (analysis.report)
   index   --out index.html [--summary C] [--claims C] [--walls C] PNG..
 Errors: one line on stderr, exit status 1, no output written.
@@ -49,7 +49,7 @@ def _claims(a):
     from .tables import load_metrics, write_claims
     bands, source = None, ""
     if a.bands:
-        from .bands import load_bands
+        from .levels import load_bands
         if Path(a.bands).exists():
             bands, source = load_bands(a.bands), a.bands_source or a.bands
         else:
@@ -58,7 +58,7 @@ def _claims(a):
 
 
 def _convergence(a):
-    from .bands import run_study, specs_from_config
+    from .levels import run_study, specs_from_config
     if a.spec:
         specs = json.loads(a.spec)
         specs = specs if isinstance(specs, list) else [specs]
@@ -146,7 +146,7 @@ def main(argv=None):
     p.set_defaults(f=_compare)
     p = sub.add_parser("convergence")
     p.add_argument("--results", required=True, help="results folder holding the level run directories")
-    p.add_argument("--spec", help="JSON: one simulator's spec or a list (analysis.bands)")
+    p.add_argument("--spec", help="JSON: one simulator's spec or a list (analysis.levels)")
     p.add_argument("--config", help="instead of --spec: the profile's convergence key of this config file")
     p.add_argument("--profile", default="full")
     p.add_argument("--available-only", action="store_true",

@@ -84,7 +84,7 @@ def band_two_levels(f_main, h_main, f_second, h_second, order) -> dict:
 
 
 def fig_overlay(test, ref, path, bands=None):
-    """bands: {"test": DataFrame, "ref": DataFrame} of trajectory bands (analysis.bands), shaded
+    """bands: {"test": DataFrame, "ref": DataFrame} of trajectory bands (analysis.levels), shaded
     value +- band about each run where given."""
     bands = bands or {}
     fig, axes = plt.subplots(3, 2, figsize=(10, 7.2), sharex=True)

@@ -18,6 +18,8 @@ import pandas as pd
 from slugflow.runio import atomic_write_text
 
 from .figures import FIGURES
+from .levels import bands_section, speed_band
+from .verdicts import beyond, conclusion
 
 SECTIONS = ["Cross-validation: dlm vs cfddem", "Thesis claims for both methods", "Summary", "Verification",
             "Settings and versions", "Wall time of each run", "Figures"]
@@ -121,125 +123,16 @@ def contact_decomposition(main: pd.DataFrame, hertz: pd.DataFrame, bands: pd.Dat
                      "dlm band (cm/s)": m.get(f"band_{test}_cm_s", math.nan)})
         # bands of the two parts: the sum of the two runs' bands (each part is a difference of two runs);
         # the convergence study's combined bands where it has the run, else the comparison's two-level band
-        b_thesis = _speed_band(bands, test, h["case"], m.get(f"band_{test}_cm_s", math.nan))
+        b_thesis = speed_band(bands, test, h["case"], m.get(f"band_{test}_cm_s", math.nan))
         b_hertz = h.get(f"band_{h['test']}_cm_s", math.nan)
-        b_ref = _speed_band(bands, refsim, h["case"], m.get(f"band_{refsim}_cm_s", math.nan))
+        b_ref = speed_band(bands, refsim, h["case"], m.get(f"band_{refsim}_cm_s", math.nan))
         r = rows[-1]
         r["dlm band (cm/s)"] = b_thesis
         r["contact band (cm/s)"] = b_thesis + b_hertz
         r["coupling band (cm/s)"] = b_hertz + b_ref
-        r["contact beyond band"] = _beyond(thesis - matched, b_thesis + b_hertz)
-        r["coupling beyond band"] = _beyond(matched - ref, b_hertz + b_ref)
+        r["contact beyond band"] = beyond(thesis - matched, b_thesis + b_hertz)
+        r["coupling beyond band"] = beyond(matched - ref, b_hertz + b_ref)
     return pd.DataFrame(rows)
-
-
-def _beyond(d, band) -> str:
-    try:
-        band = float(band)
-    except (TypeError, ValueError):
-        return "no band"
-    if not math.isfinite(band):
-        return "no band"
-    return "yes" if abs(d) > band else "no"
-
-
-def _speed_band(bands, sim, case, fallback):
-    """Combined band of the steady slug speed of (sim, case) from bands.csv, else `fallback`."""
-    if bands is not None and not bands.empty:
-        r = bands[(bands["simulator"] == sim) & (bands["case"] == case) & (bands["axis"] == "combined")
-                  & (bands["quantity"] == "slug_speed_steady_cm_s")]
-        if not r.empty and math.isfinite(float(r["band_abs"].iloc[0])):
-            return float(r["band_abs"].iloc[0])
-    return float(fallback) if fallback is not None else math.nan
-
-
-BAND_QUANTITIES = {"slug_speed_steady_cm_s": "steady speed (cm/s)", "time_to_90pct_s": "time to 90 % (s)",
-                   "com_up_change_cm": "rise of the COM (cm)", "speed_ratio_after_event": "speed after / before event"}
-
-
-def band_table(bands: pd.DataFrame) -> pd.DataFrame:
-    """Combined bands of the headline quantities, one row per simulator and case, with the orders and
-    kinds of convergence of each axis."""
-    rows = []
-    comb = bands[bands["axis"] == "combined"]
-    for (sim, case), g in comb.groupby(["simulator", "case"], sort=False):
-        if " vs " in str(case):
-            continue
-        row = {"simulator": sim, "case": case}
-        for q, lab in BAND_QUANTITIES.items():
-            r = g[g["quantity"] == q]
-            if r.empty:
-                continue
-            r = r.iloc[0]
-            row[lab] = r["value_production"]
-            row[f"± band ({lab.split(' (')[0]})"] = r["band_abs"]
-            if q == "slug_speed_steady_cm_s":
-                row["band / speed"] = r["band_rel"]
-                row["convergence"] = r["convergence"]
-                row["levels"] = r["levels"]
-                ax = bands[(bands["simulator"] == sim) & (bands["case"] == case) & (bands["quantity"] == q)
-                           & (bands["axis"] != "combined")]
-                row["order per axis"] = ", ".join(
-                    f"{a.axis} {a.convergence}" if a.order_source in ("spread", "exact", "none")
-                    else f"{a.axis} {a.order_used:.2g} ({a.order_source})" for a in ax.itertuples()) or "-"
-        rows.append(row)
-    return pd.DataFrame(rows)
-
-
-def _short(metric: str) -> str:
-    m = str(metric).split(" (")[0].split(":")[0]
-    return m if len(m) <= 60 else m[:57] + "..."
-
-
-def conclusion(claims: pd.DataFrame, bands: pd.DataFrame | None, source: str,
-               contact_split: pd.DataFrame | None = None) -> str:
-    """One paragraph: only what survives the numerical bands (verdict columns of claims.csv, the
-    steady speeds of bands.csv, the contact/coupling split with its bands)."""
-    if "verdict" not in claims.columns:
-        return ("**Conclusion.** The claims table carries no verdicts under numerical bands (no convergence "
-                "study): no claim is stated as surviving the bands.")
-    sims = list(dict.fromkeys(claims["simulator"]))
-    first = claims[claims["simulator"] == sims[0]]
-    label = lambda r: f"claim {r['claim']} {r['cases']} ({_short(r['metric'])})"
-    vcols = [f"verdict_{s}" for s in sims]
-    both_hold = [label(r) for _, r in first.iterrows() if all(r.get(c) == "holds" for c in vcols)]
-    both_fail = [label(r) for _, r in first.iterrows() if all(r.get(c) == "fails" for c in vcols)]
-    split = [label(r) + ": " + ", ".join(f"{s} {r[f'verdict_{s}']}" for s in sims) for _, r in first.iterrows()
-             if {r.get(c) for c in vcols} == {"holds", "fails"}]
-    undecided = sum(1 for _, r in first.iterrows() if any(r.get(c) == "undecided" for c in vcols))
-    lst = lambda xs: "; ".join(xs) if xs else "none"
-    who = " and ".join(sims)
-    text = [f"**Conclusion.** Numerical bands: {source or 'none'}. Of the {len(first)} claim checks, these hold for "
-            f"{'both methods' if len(sims) > 1 else who} with every value inside the bands: {lst(both_hold)}. "
-            f"These fail throughout the bands: {lst(both_fail)}."]
-    if len(sims) > 1:
-        text.append(f" The methods reach opposite verdicts, each beyond its band, on: {lst(split)}.")
-    text.append(f" {undecided} checks are undecided for at least one method (a band straddles the threshold, "
-                "or there is no band for that check): the thesis's statement is neither confirmed nor refuted there.")
-    if "verdict_agreement" in first.columns:
-        dis = [label(r) for _, r in first.iterrows() if r["verdict_agreement"] == "disagree beyond combined band"]
-        agree = int((first["verdict_agreement"] == "agree").sum())
-        text.append(f" {who} disagree beyond their combined band on {len(dis)} checks ({lst(dis)}); their "
-                    f"intervals overlap on {agree}; the rest have no band for both.")
-    if bands is not None and not bands.empty and len(sims) == 2:
-        from .verdicts import agreement
-        sp = bands[(bands["axis"] == "combined") & (bands["quantity"] == "slug_speed_steady_cm_s")]
-        res = {}
-        for case in dict.fromkeys(sp["case"]):
-            v = {s: sp[(sp["simulator"] == s) & (sp["case"] == case)] for s in sims}
-            if all(not x.empty for x in v.values()):
-                a, b = (v[s].iloc[0] for s in sims)
-                res.setdefault(agreement(a["value_production"], a["band_abs"], b["value_production"],
-                                         b["band_abs"]), []).append(str(case))
-        text.append(" Steady slug speeds: " + "; ".join(f"{k} in {', '.join(v)}" for k, v in res.items()) + ".")
-    if contact_split is not None and not contact_split.empty and "coupling beyond band" in contact_split.columns:
-        parts = []
-        for col, what in (("coupling beyond band", "the fluid-coupling part (dlm hertz − cfddem)"),
-                          ("contact beyond band", "the contact-law part (dlm thesis − dlm hertz)")):
-            yes = list(contact_split.loc[contact_split[col] == "yes", "case"])
-            parts.append(f"{what} exceeds its band in {', '.join(map(str, yes)) if yes else 'no case'}")
-        text.append(" Of the dlm − cfddem speed difference, " + "; ".join(parts) + ".")
-    return "".join(text)
 
 
 def band_assumptions(compare_csvs) -> list[str]:
@@ -268,7 +161,7 @@ def write_report(out, results, profile, readme, compare_csvs, claims_csv, figure
     summary_csv = summary_csv or results / "summary.csv"
     bands = None
     if bands_csv and Path(bands_csv).exists():
-        from .bands import load_bands
+        from .levels import load_bands
         bands = load_bands(bands_csv)
     claims = pd.read_csv(claims_csv, keep_default_na=False)
     main_csvs = [p for p in compare_csvs if not _is_hertz(p)]
@@ -301,19 +194,7 @@ def write_report(out, results, profile, readme, compare_csvs, claims_csv, figure
                   hertz_jsons=[Path(p).with_name("compare.json") for p in hertz_csvs])
         md.append(f"![steady slug speeds with Richardson bands]({rel(bands_png)})\n")
         md += band_assumptions(main_csvs) + [""]
-        md.append("### Numerical bands from the convergence levels\n")
-        if bands is None:
-            md.append("No convergence study (profile key `convergence`, `make convergence`).\n")
-        else:
-            md.append(f"Source: {bands_source or bands_csv}. Grid Convergence Index of Celik et al. (2008) per "
-                      "axis (space, time, coupling) with the observed order from three levels (Fs = 1.25), or the "
-                      "assumed order from two (Fs = 3, labelled assumed); oscillatory or divergent quantities get "
-                      "the spread of their levels; axes combined in quadrature, about the production run "
-                      "(analysis/convergence.py, docs/convergence.md). All bands, per axis and per claim: "
-                      f"[{Path(bands_csv).name}]({rel(bands_csv)}).\n")
-            bt = band_table(bands)
-            if not bt.empty:
-                md.append(md_table(bt) + "\n")
+        md += bands_section(bands, bands_csv, bands_source, rel, md_table)
         md += [f"Per case: `{rel(Path(p).parent)}/compare.json` holds every number." for p in main_csvs[:1]]
         md.append("")
         md.append("### Matched contact: dlm with the Hertz law vs cfddem\n")

@@ -9,7 +9,7 @@ import pandas as pd
 from slugflow.case import load_case, reynolds_particle, reynolds_thesis
 
 from . import claims, verdicts
-from .bands import claim_band
+from .levels import claim_band
 
 # Reynolds numbers printed in thesis ch. 5 and the gradient each was computed with
 THESIS_PRINTED_RE = {"A": (4.05, 100.0), "B": (4.05, 100.0), "C": (16.2, 400.0), "D": (16.2, 400.0),
@@ -90,7 +90,7 @@ def write_summary(metrics, csv_path, md_path, profile, cases_dir="cases"):
 
 
 def write_claims(metrics, csv_path, md_path, profile, bands=None, bands_source=""):
-    """The claims table; with `bands` (analysis.bands.load_bands: bands.csv) each row also gets its
+    """The claims table; with `bands` (analysis.levels.load_bands: bands.csv) each row also gets its
     numerical band and verdict (analysis.verdicts), and every claim row the verdicts of each simulator
     (verdict_<simulator>) and, with two simulators, verdict_agreement."""
     by_sim = {}

@@ -1,5 +1,5 @@
 """Claim verdicts under numerical bands (analysis/verdicts.py) and the band study on run levels
-(analysis/bands.py -> convergence.csv, bands.csv, claims.csv verdicts, the report's conclusion).
+(analysis/levels.py -> convergence.csv, bands.csv, claims.csv verdicts, the report's conclusion).
 
 Truths: interval logic on hand-made values and bands; synthetic run directories (analysis.synthetic)
 whose velocities scale as (1 + K h^2) with the grid and (1 + L dt) with the time step, so that the
@@ -16,7 +16,7 @@ import pandas as pd
 import pytest
 
 from analysis import verdicts
-from analysis.bands import claim_band, load_bands, run_study
+from analysis.levels import claim_band, load_bands, run_study
 from analysis.metrics import run_metrics
 from analysis.runs import load_run
 from analysis.synthetic import write_run
@@ -156,7 +156,7 @@ def test_claims_get_verdicts_from_the_bands(tmp_path):
 
 
 def test_report_leads_with_a_conclusion_from_the_verdicts(tmp_path):
-    from analysis.report import conclusion
+    from analysis.verdicts import conclusion
     rows = []
     for sim in ("cfddem", "dlm"):
         for k, (v_d, v_c, agr) in enumerate([("holds", "holds", "agree"), ("fails", "holds", "disagree beyond combined band"),

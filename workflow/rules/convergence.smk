@@ -1,4 +1,4 @@
-# Convergence levels and bands (analysis/convergence.py, analysis/bands.py; docs/convergence.md).
+# Convergence levels and bands (analysis/convergence.py, analysis/levels.py; docs/convergence.md).
 # The profile key `convergence` lists, per simulator and axis (space | time | coupling), the run
 # directories of its levels.  A level with `set` is run by rule level_run into <results>/<name>/<case>/
 # (name = <simulator>-<suffix>; its `set` is applied after the profile's own); a level without names a

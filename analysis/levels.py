@@ -340,3 +340,64 @@ def claim_band(bands: pd.DataFrame, simulator, row_index, claim, cases, value, r
     if not out or any(not math.isfinite(x) for x in out):
         return None
     return out if isinstance(value, (list, tuple)) else out[0]
+
+
+def speed_band(bands, sim, case, fallback):
+    """Combined band of the steady slug speed of (sim, case) from bands.csv, else `fallback`."""
+    if bands is not None and not bands.empty:
+        r = bands[(bands["simulator"] == sim) & (bands["case"] == case) & (bands["axis"] == "combined")
+                  & (bands["quantity"] == "slug_speed_steady_cm_s")]
+        if not r.empty and math.isfinite(float(r["band_abs"].iloc[0])):
+            return float(r["band_abs"].iloc[0])
+    return float(fallback) if fallback is not None else math.nan
+
+
+BAND_QUANTITIES = {"slug_speed_steady_cm_s": "steady speed (cm/s)", "time_to_90pct_s": "time to 90 % (s)",
+                   "com_up_change_cm": "rise of the COM (cm)", "speed_ratio_after_event": "speed after / before event"}
+
+
+def band_table(bands: pd.DataFrame) -> pd.DataFrame:
+    """Combined bands of the headline quantities, one row per simulator and case, with the orders and
+    kinds of convergence of each axis."""
+    rows = []
+    comb = bands[bands["axis"] == "combined"]
+    for (sim, case), g in comb.groupby(["simulator", "case"], sort=False):
+        if " vs " in str(case):
+            continue
+        row = {"simulator": sim, "case": case}
+        for q, lab in BAND_QUANTITIES.items():
+            r = g[g["quantity"] == q]
+            if r.empty:
+                continue
+            r = r.iloc[0]
+            row[lab] = r["value_production"]
+            row[f"± band ({lab.split(' (')[0]})"] = r["band_abs"]
+            if q == "slug_speed_steady_cm_s":
+                row["band / speed"] = r["band_rel"]
+                row["convergence"] = r["convergence"]
+                row["levels"] = r["levels"]
+                ax = bands[(bands["simulator"] == sim) & (bands["case"] == case) & (bands["quantity"] == q)
+                           & (bands["axis"] != "combined")]
+                row["order per axis"] = ", ".join(
+                    f"{a.axis} {a.convergence}" if a.order_source in ("spread", "exact", "none")
+                    else f"{a.axis} {a.order_used:.2g} ({a.order_source})" for a in ax.itertuples()) or "-"
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def bands_section(bands, bands_csv, source, rel, md_table) -> list[str]:
+    """The report's subsection on the convergence bands (markdown lines); rel: path -> link,
+    md_table: DataFrame -> markdown table (analysis.report)."""
+    md = ["### Numerical bands from the convergence levels\n"]
+    if bands is None:
+        md.append("No convergence study (profile key `convergence`, `make convergence`).\n")
+        return md
+    md.append(f"Source: {source or bands_csv}. Grid Convergence Index of Celik et al. (2008) per axis (space, "
+              "time, coupling) with the observed order from three levels (Fs = 1.25), or the assumed order from "
+              "two (Fs = 3, labelled assumed); oscillatory or divergent quantities get the spread of their "
+              "levels; axes combined in quadrature, about the production run (analysis/convergence.py, "
+              f"docs/convergence.md). All bands, per axis and per claim: [{Path(bands_csv).name}]({rel(bands_csv)}).\n")
+    bt = band_table(bands)
+    if not bt.empty:
+        md.append(md_table(bt) + "\n")
+    return md
