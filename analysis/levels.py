@@ -374,6 +374,8 @@ def band_table(bands: pd.DataFrame) -> pd.DataFrame:
             row[f"± band ({lab.split(' (')[0]})"] = r["band_abs"]
             if q == "slug_speed_steady_cm_s":
                 row["band / speed"] = r["band_rel"]
+                # issue 10's target for the finest levels: a band of at most 10 % of the slug speed
+                row["≤ 10 %"] = ("yes" if r["band_rel"] <= 0.10 else "no") if math.isfinite(r["band_rel"]) else ""
                 row["convergence"] = r["convergence"]
                 row["levels"] = r["levels"]
                 ax = bands[(bands["simulator"] == sim) & (bands["case"] == case) & (bands["quantity"] == q)

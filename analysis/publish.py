@@ -12,8 +12,29 @@ SMALL = ("*.csv", "*.md", "*.html", "*.json", "*.png")
 SKIP_NAMES = {"checkpoint.npz"}
 
 
+# the convergence study's outputs (make convergence): kept from the previous dest when results has none,
+# so that publishing a run without the (hours-long) levels keeps the committed bands the report uses
+CONVERGENCE_OUTPUTS = ("convergence.csv", "bands.csv", "convergence")
+
+
+def _keep_convergence(results: Path, dest: Path):
+    """A temporary folder with dest's convergence outputs, where results has none of its own; else None."""
+    if not dest.exists() or (results / "bands.csv").exists():
+        return None
+    import tempfile
+    keep = Path(tempfile.mkdtemp(prefix="publish-keep-"))
+    for name in CONVERGENCE_OUTPUTS:
+        src = dest / name
+        if src.is_dir():
+            shutil.copytree(src, keep / name)
+        elif src.exists():
+            shutil.copy2(src, keep / name)
+    return keep
+
+
 def publish(results: Path, dest: Path, profile: str) -> list[Path]:
     results, dest = Path(results), Path(dest)
+    keep = _keep_convergence(results, dest)
     if dest.exists():
         shutil.rmtree(dest)
     copied = []
@@ -27,6 +48,13 @@ def publish(results: Path, dest: Path, profile: str) -> list[Path]:
             (dest / rel).parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(src, dest / rel)
             copied.append(dest / rel)
+    kept = []
+    if keep:
+        for src in sorted(keep.iterdir()):
+            (dest / src.name).parent.mkdir(parents=True, exist_ok=True)
+            (shutil.copytree if src.is_dir() else shutil.copy2)(src, dest / src.name)
+            kept.append(src.name)
+        shutil.rmtree(keep)
     runs = []
     for info_path in sorted(results.glob("*/*/run.json")):
         info = json.loads(info_path.read_text())
@@ -40,6 +68,8 @@ def publish(results: Path, dest: Path, profile: str) -> list[Path]:
              "[index.html](index.html) (or [index.md](index.md)) shows every figure with the summary and claims "
              "tables.\n",
              f"Total simulator wall time: {total:.0f} s ({total / 3600:.2f} h).\n",
+             *([f"Kept from the previous docs/results (this run has no convergence levels; `make convergence`, "
+                f"docs/convergence.md): {', '.join(kept)}.\n"] if kept else []),
              "| simulator | case | git revision | wall time (s) | steps | ms/step | synthetic |",
              "|---|---|---|---|---|---|---|"]
     for sim, case, rev, wall, steps, ms, syn in runs:

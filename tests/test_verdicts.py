@@ -170,3 +170,23 @@ def test_report_leads_with_a_conclusion_from_the_verdicts(tmp_path):
     assert "opposite verdicts, each beyond its band, on: claim 2 A" in text
     assert "1 checks are undecided" in text
     assert "disagree beyond their combined band on 1 checks (claim 2 A" in text
+
+
+def test_publish_keeps_the_committed_bands_of_a_run_without_levels(tmp_path):
+    from analysis.publish import publish
+    res, pub = tmp_path / "results", tmp_path / "pub"
+    (res / "dlm" / "A").mkdir(parents=True)
+    (res / "summary.csv").write_text("a\n1\n")
+    (pub / "convergence" / "dlm").mkdir(parents=True)
+    (pub / "bands.csv").write_text("old bands\n")
+    (pub / "convergence.csv").write_text("old levels\n")
+    (pub / "convergence" / "dlm" / "A.csv").write_text("t_s\n0\n")
+    (pub / "stale.csv").write_text("x\n")
+    publish(res, pub, "full")
+    assert (pub / "bands.csv").read_text() == "old bands\n" and (pub / "convergence" / "dlm" / "A.csv").exists()
+    assert not (pub / "stale.csv").exists()
+    assert "Kept from the previous docs/results" in (pub / "README.md").read_text()
+    # a run with its own levels replaces them
+    (res / "bands.csv").write_text("new bands\n")
+    publish(res, pub, "full")
+    assert (pub / "bands.csv").read_text() == "new bands\n" and not (pub / "convergence.csv").exists()
