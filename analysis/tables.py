@@ -121,7 +121,9 @@ def write_claims(metrics, csv_path, md_path, profile, bands=None, bands_source="
     md.append("")
     md.append(VERDICT_NOTE + (f" Bands: {bands_source}." if bands_source else
                               " No convergence bands were given: every verdict is undecided.") + "\n")
-    md.append(_md_table(df.drop(columns=["claim_text"])))
+    shown = df.drop(columns=["claim_text"])
+    shown["band"] = shown["band"].map(lambda b: "" if b is None else b)
+    md.append(_md_table(shown))
     Path(md_path).write_text("\n".join(md) + "\n")
     return df
 
