@@ -60,6 +60,7 @@ SAFETY_TWO = 3.0           # Roache: two levels, assumed order
 CONVERGENCE = ("monotone", "oscillatory", "divergent")
 UNOBSERVED = "unobserved"  # two levels: the kind of convergence cannot be told
 SINGLE = "single level"
+MIN_RATIO = 1.3            # Celik step 2: refinement ratios above 1.3 are desirable (noted, not refused)
 REL_TOL = 1e-12            # differences below REL_TOL x max |phi| count as zero
 _WORST = {"monotone": 0, UNOBSERVED: 1, "oscillatory": 2, "divergent": 3, SINGLE: 4}
 
@@ -212,6 +213,8 @@ def estimate(spacings, values, assumed_order=None, order_max=None) -> Estimate:
     hs3, vs3 = hs[:3], vs[:3]
     (h1, h2, h3), (f1, f2, f3) = hs3, vs3
     notes = [f"finest three of {len(vs)} levels"] if extra else []
+    if min(h2 / h1, h3 / h2) < MIN_RATIO:
+        notes.append(f"refinement ratio {min(h2 / h1, h3 / h2):.3g} below {MIN_RATIO} (Celik: r > 1.3 desirable)")
     if dropped:
         notes.append(f"no value at spacing(s) {dropped}")
     scale = max(abs(f1), abs(f2), abs(f3), 1e-300)
