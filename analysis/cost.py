@@ -14,15 +14,6 @@ import json
 import math
 from pathlib import Path
 
-from slugflow.case import load_case
-
-
-def _get(case, key):
-    d = case
-    for k in key.split("."):
-        d = d[k]
-    return d
-
 
 def _apply(case, sets):
     import copy
