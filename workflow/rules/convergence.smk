@@ -26,6 +26,7 @@ if LEVEL_SETS:
             info=f"{RES}/{{lvdir}}/{{case}}/run.json",
         params:
             command=lambda wildcards: level_command(wildcards.lvdir, wildcards.case),
+            threads_flag=lambda wildcards: level_threads_flag(wildcards.lvdir),
         wildcard_constraints:
             lvdir="|".join(re.escape(x) for x in sorted(LEVEL_SETS)),
             case="|".join(re.escape(c) for c in CASES),
@@ -37,7 +38,7 @@ if LEVEL_SETS:
         benchmark:
             f"benchmarks/{PROFILE}/{{lvdir}}/{{case}}.tsv"
         shell:
-            "{params.command} > {log} 2>&1"
+            "{params.command} {params.threads_flag}{threads} > {log} 2>&1"
 
 
 if CONV_SIMS:

@@ -124,13 +124,18 @@ def level_sim(name):
     return name.split("-", 1)[0]
 
 
+def level_threads_flag(name):
+    """The option that takes the job's thread count (shell: flag + {threads}; not a param, so that
+    --cores does not invalidate finished levels): dlm's threads, cfddem's MPI ranks (1)."""
+    return "--set dlm.threads=" if level_sim(name) == "dlm" else "--np "
+
+
 def level_command(name, case):
     sim = level_sim(name)
     extra = " ".join(f"--set {shlex.quote(o)}" for o in case_overrides(f"cases/{case}.yaml", {"set": LEVEL_SETS[name]}))
     outdir = shlex.quote(f"{RES}/{name}/{case}")
     if sim == "dlm":
-        return (f"{DLM} run cases/{case}.yaml --out {outdir} {set_args(case)} {extra} --set dlm.threads={THREADS} "
-                f"{resume_arg(f'{RES}/{name}/{case}')}")
+        return f"{DLM} run cases/{case}.yaml --out {outdir} {set_args(case)} {extra} {resume_arg(f'{RES}/{name}/{case}')}"
     cell = (f" --set cfddem.cell_size_cm={float(PROF['cfddem_cell_size_cm'])!r}"
             if PROF.get("cfddem_cell_size_cm") is not None else "")
     return f"{PYTHON} -m cfddem run cases/{case}.yaml --out {outdir} {set_args(case)}{cell} {extra}"
