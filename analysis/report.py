@@ -18,6 +18,8 @@ import pandas as pd
 from slugflow.runio import atomic_write_text
 
 from .figures import FIGURES
+from .levels import bands_section, speed_band
+from .verdicts import beyond, conclusion
 
 SECTIONS = ["Cross-validation: dlm vs cfddem", "Thesis claims for both methods", "Summary", "Verification",
             "Settings and versions", "Wall time of each run", "Figures"]
@@ -43,11 +45,15 @@ def claims_pivot(claims: pd.DataFrame) -> pd.DataFrame:
     """claim / metric -> value and holds of each simulator side by side."""
     keys = ["claim", "cases", "metric", "expected"]
     sims = list(dict.fromkeys(claims["simulator"]))
+    extra = [c for c in ("band", "verdict") if c in claims.columns]
     out = None
     for s in sims:
-        part = claims[claims["simulator"] == s][keys + ["value", "holds"]].rename(
-            columns={"value": f"{s} value", "holds": f"{s} holds"})
+        part = claims[claims["simulator"] == s][keys + ["value", "holds"] + extra].rename(
+            columns={"value": f"{s} value", "holds": f"{s} holds", "band": f"{s} band", "verdict": f"{s} verdict"})
         out = part if out is None else out.merge(part, on=keys, how="outer", sort=False)
+    if "verdict_agreement" in claims.columns:
+        agree = claims[claims["simulator"] == sims[0]][keys + ["verdict_agreement"]]
+        out = out.merge(agree, on=keys, how="left", sort=False)
     return out
 
 
@@ -95,7 +101,7 @@ def _is_hertz(p) -> bool:
     return Path(p).parent.parent.name == "compare-hertz"
 
 
-def contact_decomposition(main: pd.DataFrame, hertz: pd.DataFrame) -> pd.DataFrame:
+def contact_decomposition(main: pd.DataFrame, hertz: pd.DataFrame, bands: pd.DataFrame | None = None) -> pd.DataFrame:
     """Per case run with both contact laws in dlm: the dlm - cfddem difference of the steady slug speed
     split into the contact-model part (dlm thesis repulsion - dlm matched Hertz: same fluid method,
     different contact law) and the fluid-coupling part (dlm matched Hertz - cfddem: same contact law,
@@ -115,6 +121,17 @@ def contact_decomposition(main: pd.DataFrame, hertz: pd.DataFrame) -> pd.DataFra
                      "contact: thesis - hertz": thesis - matched, "coupling: hertz - cfddem": matched - ref,
                      "contact (%)": pct(thesis - matched), "coupling (%)": pct(matched - ref),
                      "dlm band (cm/s)": m.get(f"band_{test}_cm_s", math.nan)})
+        # bands of the two parts: the sum of the two runs' bands (each part is a difference of two runs);
+        # the convergence study's combined bands where it has the run, else the comparison's two-level band
+        b_thesis = speed_band(bands, test, h["case"], m.get(f"band_{test}_cm_s", math.nan))
+        b_hertz = h.get(f"band_{h['test']}_cm_s", math.nan)
+        b_ref = speed_band(bands, refsim, h["case"], m.get(f"band_{refsim}_cm_s", math.nan))
+        r = rows[-1]
+        r["dlm band (cm/s)"] = b_thesis
+        r["contact band (cm/s)"] = b_thesis + b_hertz
+        r["coupling band (cm/s)"] = b_hertz + b_ref
+        r["contact beyond band"] = beyond(thesis - matched, b_thesis + b_hertz)
+        r["coupling beyond band"] = beyond(matched - ref, b_hertz + b_ref)
     return pd.DataFrame(rows)
 
 
@@ -136,18 +153,26 @@ def band_assumptions(compare_csvs) -> list[str]:
     return lines
 
 
-def write_report(out, results, profile, readme, compare_csvs, claims_csv, figures, summary_csv=None):
+def write_report(out, results, profile, readme, compare_csvs, claims_csv, figures, summary_csv=None,
+                 bands_csv=None, bands_source=""):
     out, results = Path(out), Path(results)
     root = out.parent
     rel = lambda p: os.path.relpath(p, root)
     summary_csv = summary_csv or results / "summary.csv"
+    bands = None
+    if bands_csv and Path(bands_csv).exists():
+        from .levels import load_bands
+        bands = load_bands(bands_csv)
+    claims = pd.read_csv(claims_csv, keep_default_na=False)
+    main_csvs = [p for p in compare_csvs if not _is_hertz(p)]
+    hertz_csvs = [p for p in compare_csvs if _is_hertz(p)]
+    cmp, hz = compare_table(main_csvs), compare_table(hertz_csvs)
+    split = contact_decomposition(cmp, hz, bands) if not (cmp.empty or hz.empty) else None
     md = [f"# slugflow report, profile `{profile}`\n",
+          conclusion(claims, bands, bands_source, split) + "\n",
           "Contents: " + " · ".join(SECTIONS) + "\n"]
     # cross-validation
     md.append(f"## {SECTIONS[0]}\n")
-    main_csvs = [p for p in compare_csvs if not _is_hertz(p)]
-    hertz_csvs = [p for p in compare_csvs if _is_hertz(p)]
-    cmp = compare_table(main_csvs)
     if cmp.empty:
         md.append("Not run: the profile needs both simulators (config key `simulators`).\n")
     else:
@@ -159,7 +184,9 @@ def write_report(out, results, profile, readme, compare_csvs, claims_csv, figure
                   "band in time from its second time-step limit where run, also shown alone; empty where none "
                   "was run); *agree* = |difference| ≤ sum of the two bands; `steady_speed_dlm_dt0_cm_s` is dlm's speed "
                   "extrapolated to dt → 0 from its two time steps (first order). dlm uses the thesis's repulsion "
-                  "(eqs 12–13), cfddem LIGGGHTS's Hertz–Mindlin.\n")
+                  "(eqs 12–13), cfddem LIGGGHTS's Hertz–Mindlin. These bands are the comparison's own two-level "
+                  "estimates (space + time summed); the bands from the convergence levels, which the verdicts and "
+                  "the conclusion use, follow in the next subsection.\n")
         md.append(md_table(cmp.drop(columns=["test", "ref"])) + "\n")
         bands_png = Path(main_csvs[0]).parent.parent / "bands.png"
         from .crossval import fig_bands
@@ -167,10 +194,10 @@ def write_report(out, results, profile, readme, compare_csvs, claims_csv, figure
                   hertz_jsons=[Path(p).with_name("compare.json") for p in hertz_csvs])
         md.append(f"![steady slug speeds with Richardson bands]({rel(bands_png)})\n")
         md += band_assumptions(main_csvs) + [""]
+        md += bands_section(bands, bands_csv, bands_source, rel, md_table)
         md += [f"Per case: `{rel(Path(p).parent)}/compare.json` holds every number." for p in main_csvs[:1]]
         md.append("")
         md.append("### Matched contact: dlm with the Hertz law vs cfddem\n")
-        hz = compare_table(hertz_csvs)
         if hz.empty:
             md.append("Not run (profile key `matched_contact`).\n")
         else:
@@ -182,14 +209,15 @@ def write_report(out, results, profile, readme, compare_csvs, claims_csv, figure
             md.append("Split of the dlm − cfddem difference in steady slug speed: *contact* = dlm with the "
                       "thesis's repulsion − dlm with the matched law (same fluid method), *coupling* = dlm with "
                       "the matched law − cfddem (same contact law: resolved vs unresolved fluid coupling).\n")
-            md.append(md_table(contact_decomposition(cmp, hz)) + "\n")
+            md.append("Bands of the two parts: the sum of the two runs' bands (each part is a difference of two "
+                      "runs); *beyond band* = the part is larger than its band.\n")
+            md.append(md_table(split) + "\n")
             md += [f"Per case: `{rel(Path(p).parent)}/compare.json`." for p in hertz_csvs[:1]]
             md.append("")
     from .ensemble import report_section
     md += report_section(results, rel)       # initial-condition ensembles, where the profile ran them
     # claims
     md.append(f"## {SECTIONS[1]}\n")
-    claims = pd.read_csv(claims_csv, keep_default_na=False)
     md.append(f"Full table with the claims' text: [{Path(claims_csv).name}]({rel(claims_csv)}).\n")
     md.append(md_table(claims_pivot(claims)) + "\n")
     if Path(summary_csv).exists():

@@ -123,6 +123,17 @@ properties:
                 points: {type: array, items: {type: string, pattern: "^g[0-9p]+_G[0-9p]+_mu[0-9p]+$"}}
                 dlm: {$ref: "#/$defs/level"}
                 cfddem: {$ref: "#/$defs/level"}
+        convergence:
+          type: object
+          description: convergence levels per simulator and axis (workflow/rules/convergence.smk)
+          additionalProperties: false
+          properties:
+            default_target:
+              type: boolean
+              default: false
+              description: run the levels with the default target (else only `snakemake convergence`)
+            dlm: {$ref: "#/$defs/convergence_axes"}
+            cfddem: {$ref: "#/$defs/convergence_axes"}
   regime:
     type: object
     description: regime map, the base case swept over gravity x gradient x viscosity (analysis/regime.py)
@@ -159,3 +170,40 @@ $defs:
       set:
         $ref: "#/$defs/set"
         minProperties: 1
+  convergence_axes:
+    type: object
+    additionalProperties: false
+    minProperties: 1
+    properties:
+      space: {$ref: "#/$defs/convergence_axis"}
+      time: {$ref: "#/$defs/convergence_axis"}
+      coupling: {$ref: "#/$defs/convergence_axis"}
+  convergence_axis:
+    type: object
+    additionalProperties: false
+    required: [formal_order, levels]
+    properties:
+      formal_order:
+        type: number
+        exclusiveMinimum: 0
+        description: order assumed with two levels, and the cap on an observed order
+      cases:
+        type: array
+        items: {type: string}
+        description: cases of this axis (default every case)
+      levels:
+        type: array
+        minItems: 2
+        items:
+          type: object
+          additionalProperties: false
+          required: [name]
+          properties:
+            name:
+              type: string
+              pattern: "^(dlm|cfddem)(-[A-Za-z0-9_-]+)?$"
+              description: run directory of the level, <results>/<name>/<case>
+            set:
+              $ref: "#/$defs/set"
+              minProperties: 1
+              description: the level's overrides (after the profile's); without, another rule makes the run
