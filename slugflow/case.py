@@ -22,25 +22,20 @@ import copy
 import math
 from pathlib import Path
 
-import re
 
 import numpy as np
-import yaml
 
+from slugflow import caseyaml
+from slugflow.caseyaml import CaseYAMLError, short
 
-class _CaseLoader(yaml.SafeLoader):
-    """YAML 1.1 loader that also reads exponent floats without a dot (5e-4, 1E3) as numbers, as
-    YAML 1.2 does; plain PyYAML would keep them as strings and the case check would refuse them."""
-
-
-_CaseLoader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
-    list("-+0123456789"))
+# the largest magnitude a number in a case file may have (CGS; far beyond any physical case, small
+# enough that products of a few of them stay finite)
+MAX_MAGNITUDE = 1e15
+MAX_PARTICLES = 1_000_000
 
 
 def _yaml_load(text):
-    return yaml.load(text, Loader=_CaseLoader)
+    return caseyaml.load(text)
 
 
 class CaseError(ValueError):
@@ -161,21 +156,28 @@ AXES = "xyz"
 
 def _fail(src, key, value, unit, why):
     u = f" {unit}" if unit and unit != "-" else ""
-    raise CaseError(f"{src}: key '{key}' = {value!r}{u}: {why}")
+    raise CaseError(f"{src}: key '{key}' = {short(value)}{u}: {why}")
 
 
 def _is_number(v):
-    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+    if not isinstance(v, (int, float)) or isinstance(v, bool):
+        return False
+    try:
+        return math.isfinite(v) and abs(v) <= MAX_MAGNITUDE
+    except OverflowError:       # an int too large for a float
+        return False
 
 
 def _check_field(src, key, f: Field, v):
     if f.kind == "float":
         if not _is_number(v):
-            _fail(src, key, v, f.unit, "expected a finite number")
+            _fail(src, key, v, f.unit, f"expected a finite number of magnitude <= {MAX_MAGNITUDE:g}")
         v = float(v)
     elif f.kind == "int":
         if not isinstance(v, int) or isinstance(v, bool):
             _fail(src, key, v, f.unit, "expected an integer")
+        if abs(v) > MAX_MAGNITUDE:
+            _fail(src, key, v, f.unit, f"must be <= {MAX_MAGNITUDE:g}")
     elif f.kind == "str":
         if not isinstance(v, str):
             _fail(src, key, v, f.unit, "expected a string")
@@ -184,7 +186,8 @@ def _check_field(src, key, f: Field, v):
             _fail(src, key, v, f.unit, "expected true or false")
     elif f.kind == "vec3":
         if not (isinstance(v, (list, tuple)) and len(v) == 3 and all(_is_number(c) for c in v)):
-            _fail(src, key, v, f.unit, "expected a list of 3 finite numbers [x, y, z]")
+            _fail(src, key, v, f.unit, f"expected a list of 3 finite numbers [x, y, z] of magnitude "
+                  f"<= {MAX_MAGNITUDE:g}")
         v = [float(c) for c in v]
     elif f.kind == "axes3":
         if not (isinstance(v, (list, tuple)) and len(v) == 3):
@@ -218,7 +221,8 @@ def _validate_section(src, prefix, schema, data):
     for k, spec in schema.items():
         key = prefix + k
         if isinstance(spec, dict):
-            out[k] = _validate_section(src, key + ".", spec, data.get(k, {}) or {})
+            sub = data.get(k)
+            out[k] = _validate_section(src, key + ".", spec, {} if sub is None else sub)
         elif k in data:
             out[k] = _check_field(src, key, spec, data[k])
         elif spec.required:
@@ -245,12 +249,14 @@ def apply_overrides(raw: dict, overrides, src="--set") -> dict:
             raise CaseError(f"{src}: '{item}': expected key=value")
         key, text = item.split("=", 1)
         key = key.strip()
+        if not isinstance(raw, dict):
+            raise CaseError(f"{src}: key '{key}': the case file's top level is not a mapping")
         if _field_at(key) is None or isinstance(_field_at(key), dict):
             raise CaseError(f"{src}: key '{key}' = {text!r}: unknown key")
         try:
             value = _yaml_load(text)
-        except yaml.YAMLError as exc:
-            raise CaseError(f"{src}: key '{key}' = {text!r}: not valid YAML ({exc.problem})")
+        except CaseYAMLError as exc:
+            raise CaseError(f"{src}: key '{key}' = {short(text)}: not valid YAML ({exc})")
         node = raw
         parts = key.split(".")
         for part in parts[:-1]:
@@ -306,14 +312,25 @@ def _check_particles(src, case):
         c = arr["counts"]
         if not all(isinstance(n, int) and not isinstance(n, bool) and n >= 1 for n in c):
             _fail(src, "particles.arrangement.counts", c, "", "expected 3 integers >= 1")
+        if math.prod(c) > MAX_PARTICLES:
+            _fail(src, "particles.arrangement.counts", c, "",
+                  f"{math.prod(c)} spheres; at most {MAX_PARTICLES}")
     elif arr["type"] == "list":
         p = arr["positions_cm"]
+        if len(p) > MAX_PARTICLES:
+            _fail(src, "particles.arrangement.positions_cm", p, "cm", f"at most {MAX_PARTICLES} spheres")
         if not all(isinstance(q, list) and len(q) == 3 and all(_is_number(x) for x in q) for q in p):
             _fail(src, "particles.arrangement.positions_cm", p, "cm", "expected a list of [x, y, z]")
     X = particle_positions(case)
     R = case["particles"]["radius_cm"]
     L = np.array(case["domain"]["size_cm"])
     walls = [b == "wall" for b in case["domain"]["boundaries"]]
+    if len(X):
+        for a in range(3):
+            if 2 * R >= L[a]:
+                _fail(src, "particles.radius_cm", R, "cm", f"a sphere of diameter {2 * R:.4g} cm does "
+                      f"not fit in domain.size_cm[{a}] = {L[a]} cm" + ("" if walls[a] else
+                                                                     " (it would overlap its own periodic image)"))
     for n, x in enumerate(X):
         for a in range(3):
             if walls[a] and not (R < x[a] < L[a] - R):
@@ -323,16 +340,35 @@ def _check_particles(src, case):
                 _fail(src, f"particles[{n}].{AXES[a]}", float(x[a]), "cm",
                       f"centre outside the periodic box 0..{L[a]} cm")
     if len(X) > 1:
-        d = X[:, None, :] - X[None, :, :]
-        for a in range(3):
-            if not walls[a]:
-                d[..., a] -= L[a] * np.round(d[..., a] / L[a])
-        dist = np.sqrt((d ** 2).sum(-1)) + np.eye(len(X)) * 1e30
-        i, j = np.unravel_index(np.argmin(dist), dist.shape)
-        if dist[i, j] <= 2 * R:
-            _fail(src, f"particles[{min(i, j)}]", X[min(i, j)].tolist(), "cm",
-                  f"overlaps particle {max(i, j)} (centre distance {dist[i, j]:.4g} cm "
-                  f"<= 2R = {2 * R} cm)")
+        pair = closest_overlap(X, 2 * R, L, walls)
+        if pair is not None:
+            i, j, dist = pair
+            _fail(src, f"particles[{i}]", X[i].tolist(), "cm",
+                  f"overlaps particle {j} (centre distance {dist:.4g} cm <= 2R = {2 * R} cm)")
+
+
+def closest_overlap(X, reach, L, walls):
+    """(i, j, distance) of the closest pair of centres nearer than ``reach`` (periodic images along the
+    axes that are not walls), or None.  A k-d tree: memory and time ~ N log N, not N^2."""
+    from scipy.spatial import cKDTree
+    L = np.asarray(L, dtype=float)
+    # a wall axis gets a box twice as long, so no image comes within reach
+    box = np.where(walls, 2 * L + 2 * reach, L)
+    pts = np.mod(np.asarray(X, dtype=float), box)
+    tree = cKDTree(pts, boxsize=box)
+    pairs = tree.query_pairs(reach, output_type="ndarray")
+    if not len(pairs):
+        return None
+    dist = _pair_dist(pts, pairs, box)
+    k = int(np.argmin(dist))
+    i, j = sorted(int(v) for v in pairs[k])
+    return i, j, float(dist[k])
+
+
+def _pair_dist(pts, pairs, box):
+    d = np.abs(pts[pairs[:, 0]] - pts[pairs[:, 1]])
+    d = np.minimum(d, box - d)
+    return np.sqrt((d ** 2).sum(-1))
 
 
 def validate(raw: dict, src="case") -> dict:
@@ -343,22 +379,53 @@ def validate(raw: dict, src="case") -> dict:
     if "events" in raw and not isinstance(raw["events"], list):
         _fail(src, "events", raw["events"], "", "expected a list")
     case["events"] = _validate_events(src, raw.get("events") or [], case)
+    _check_run(src, case)
     _check_particles(src, case)
     return case
+
+
+def _check_run(src, case):
+    """Rules between keys that a single field's check cannot see."""
+    run, c = case["run"], case["contact"]
+    if run["output_interval_s"] > run["end_time_s"]:
+        _fail(src, "run.output_interval_s", run["output_interval_s"], "s",
+              f"longer than run.end_time_s = {run['end_time_s']} s (slug.csv would hold t = 0 only)")
+    for n, t in enumerate(run["snapshot_times_s"]):
+        if not _is_number(t) or t < 0:       # later than end_time_s: left out by the figures
+            _fail(src, f"run.snapshot_times_s[{n}]", t, "s", "expected a time >= 0")
+    run["snapshot_times_s"] = [float(t) for t in run["snapshot_times_s"]]
+    if not 0 < c["restitution"] <= 1:
+        _fail(src, "contact.restitution", c["restitution"], "", "must be in (0, 1]")
+    if not 0 <= c["poisson_ratio"] < 0.5:
+        _fail(src, "contact.poisson_ratio", c["poisson_ratio"], "", "must be in [0, 0.5)")
+    if c["friction"] > 10:
+        _fail(src, "contact.friction", c["friction"], "", "must be in [0, 10]")
+    off = case["dlm"]["footprint_offset_h"]
+    if not -1.0 <= off <= 2.0:
+        _fail(src, "dlm.footprint_offset_h", off, "h", "must be in [-1, 2] (footprint radius R + offset h)")
+    if case["dlm"]["dt_min_s"] > case["dlm"]["dt_max_s"]:
+        _fail(src, "dlm.dt_min_s", case["dlm"]["dt_min_s"], "s",
+              f"above dlm.dt_max_s = {case['dlm']['dt_max_s']} s")
 
 
 def load_case(path, overrides=None) -> dict:
     """Read, override (``["key=value", ...]``) and validate a case file."""
     path = Path(path)
-    src = path.name
+    src = path.name or str(path)
     try:
-        text = path.read_text()
+        if path.is_dir():
+            raise CaseError(f"{src}: is a directory, not a case file")
+        with open(path, "rb") as fh:
+            data = fh.read(caseyaml.MAX_BYTES + 1)
     except OSError as exc:
-        raise CaseError(f"{src}: cannot read case file ({exc.strerror})")
+        raise CaseError(f"{src}: cannot read case file ({exc.strerror or exc})")
     try:
-        raw = _yaml_load(text)
-    except yaml.YAMLError as exc:
-        raise CaseError(f"{src}: not valid YAML: {str(exc).splitlines()[0]}")
+        raw = _yaml_load(caseyaml.decode(data))
+    except CaseYAMLError as exc:
+        raise CaseError(f"{src}: not a valid case file: {exc}")
+    if raw is not None and not isinstance(raw, dict):
+        raise CaseError(f"{src}: expected a YAML mapping (key: value lines) at top level, "
+                        f"found a {type(raw).__name__}")
     raw = apply_overrides(raw or {}, overrides, src=src + " --set")
     return validate(raw, src)
 

@@ -8,10 +8,14 @@ Files are written atomically (temporary file + rename), so a killed run never le
 """
 from __future__ import annotations
 
+import datetime
+import hashlib
 import io
 import json
 import os
+import platform
 import subprocess
+import sys
 import tempfile
 from pathlib import Path
 
@@ -37,11 +41,20 @@ PARTICLE_COLUMNS = [
 ]
 
 
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
 def atomic_write_bytes(path, data: bytes):
+    """Write ``data`` to ``path`` through a temporary file and a rename, with the mode an ordinary
+    open() would give (0666 less the umask; mkstemp alone would give 0600)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix="." + path.name + ".")
     try:
+        os.fchmod(fd, 0o666 & ~_umask())
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
         os.replace(tmp, path)
@@ -106,6 +119,31 @@ def package_versions(names=("numpy", "scipy", "numba", "pandas", "pyarrow")) -> 
         except PackageNotFoundError:
             out[n] = None
     return out
+
+
+def utc_now() -> str:
+    return datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+
+
+def file_sha256(path) -> str | None:
+    try:
+        return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    except OSError:
+        return None
+
+
+def provenance(case_file, overrides, **extra) -> dict:
+    """What run.json records about how a run was started (both simulators)."""
+    return {
+        "case_file": str(Path(case_file).resolve()) if case_file else None,
+        "case_file_sha256": file_sha256(case_file) if case_file else None,
+        "overrides": list(overrides or []),
+        "command": [os.path.basename(sys.argv[0])] + sys.argv[1:],
+        "python": platform.python_version(),
+        "host": platform.node(),
+        "started_utc": utc_now(),
+        **extra,
+    }
 
 
 def write_run_json(path, info: dict):

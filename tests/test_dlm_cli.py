@@ -87,7 +87,8 @@ def test_run_outputs_and_resume_is_bitwise_identical(tmp_path, monkeypatch):
     with pytest.raises(KeyboardInterrupt):
         main(args_for(part, end, ["dlm.checkpoint_every_steps=4"]))
     monkeypatch.setattr(simmod.Simulation, "step", real_step)
-    assert (part / "checkpoint.npz").exists() and not (part / "run.json").exists()
+    assert (part / "checkpoint.npz").exists()
+    assert json.loads((part / "run.json").read_text())["status"] == "running"     # never "completed"
     assert main(args_for(part, end, ["dlm.checkpoint_every_steps=4"]) + ["--resume"]) == 0
 
     assert (full / "slug.csv").read_bytes() == (part / "slug.csv").read_bytes()
