@@ -3,3 +3,4 @@
   bash cfddem/build.sh                                  build cfddem/build/bin/cfddemFoam
   python -m cfddem run cases/A.yaml --out DIR [--set key=value ...] [--np N]
 """
+__version__ = "0.1.0"

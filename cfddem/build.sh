@@ -119,6 +119,8 @@ if ((stale)) || [[ ! -x "$BIN" ]]; then
 fi
 {
   echo "cfddemFoam=$BIN"
+  # the sum cfddem/build_info.py:sources_sha256 recomputes (run.json records it as versions.cfddemFoam)
+  echo "sources_sha256=$(cd "$HERE/src" && LC_ALL=C; for f in *.[CH]; do sha256sum "$f"; done | sha256sum | cut -d' ' -f1)"
   echo "openfoam=$(dpkg-query -W -f='${Version}' openfoam)"
   echo "liggghts=$(dpkg-query -W -f='${Version}' libliggghts3 2>/dev/null || dpkg-query -W -f='${Version}' liggghts)"
   echo "openmpi=$(dpkg-query -W -f='${Version}' libopenmpi3 2>/dev/null || echo unknown)"

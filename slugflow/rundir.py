@@ -60,7 +60,8 @@ def check_path(out, allow_spaces=True) -> Path:
 
 
 class RunDir:
-    def __init__(self, out, simulator, files, dirs=(), allow_spaces=True):
+    def __init__(self, out, simulator, files, dirs=(), allow_spaces=True, resumable=True):
+        self.resumable = resumable
         self.out = check_path(out, allow_spaces)
         self.simulator = simulator
         self.files = tuple(files)             # what a run of ours writes at the top level
@@ -80,8 +81,8 @@ class RunDir:
                 self._clean_temporaries(self.out)
             elif previous == "completed" and not force:
                 raise RunDirError(f"{self.out} holds a completed {self.simulator} run; use --force to "
-                                  "replace it (the old run is kept until the new one has finished) "
-                                  "or --resume to continue it")
+                                  "replace it (the old run is kept until the new one has finished)"
+                                  + (" or --resume to continue it" if self.resumable else ""))
             else:
                 self._remove(self.out / NEXT)
                 if previous == "completed":

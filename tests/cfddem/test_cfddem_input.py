@@ -11,10 +11,11 @@ REPO = Path(__file__).resolve().parents[2]
 pytestmark = pytest.mark.cfddem
 
 
-def _cli(tmp_path, *sets):
+def _cli(tmp_path, *sets, keep=True):
     out = tmp_path / "run"
     out.mkdir()
-    (out / "keep.txt").write_text("x")
+    if keep:
+        (out / "keep.txt").write_text("x")
     proc = subprocess.run([sys.executable, "-m", "cfddem", "run", str(REPO / "cases/A.yaml"),
                            "--out", str(out), *[a for s in sets for a in ("--set", s)]],
                           cwd=REPO, capture_output=True, text=True, timeout=120)
@@ -41,7 +42,7 @@ def test_bad_input_fails_before_start(tmp_path, sets, key):
 def test_momentum_exchange_is_conservative(tmp_path, solver_built):
     """Sum of drag forces on the particles = - sum of the fluid's momentum source (same state), to
     round-off, at every output time of a short case-A run (particles moving, walls, periodic)."""
-    proc, out = _cli(tmp_path, "run.end_time_s=0.02", "run.output_interval_s=0.002")
+    proc, out = _cli(tmp_path, "run.end_time_s=0.02", "run.output_interval_s=0.002", keep=False)
     assert proc.returncode == 0, proc.stderr
     import pandas as pd
     f = pd.read_csv(out / "case/series/fluid.csv")
