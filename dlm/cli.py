@@ -76,11 +76,11 @@ def cmd_check(args):
 def cmd_run(args):
     case, grid, _, _, _ = _load(args.case, args.set, args.threads, args.max_memory_gib)
     rd = RunDir(args.out, "dlm", RUN_FILES, RUN_DIRS)
-    work = rd.open(resume=args.resume, force=args.force)
+    if args.resume and not (rd.out / "checkpoint.npz").is_file():
+        raise RunDirError(f"--resume: no checkpoint.npz in {rd.out} (nothing to resume; run "
+                          "without --resume)")
+    rd.open(resume=args.resume, force=args.force)
     try:
-        if args.resume and not (work / "checkpoint.npz").exists():
-            raise RunDirError(f"--resume: no checkpoint.npz in {work} (nothing to resume; run "
-                              "without --resume)")
         return _run(case, args, rd)
     finally:
         rd.close()
@@ -115,7 +115,7 @@ def _run(case, args, rd):
     except OSError as exc:
         sys.stderr.write(f"dlm: error: cannot write {exc.filename or rd.work}: {os_reason(exc)}\n")
         return 1
-    print_summary(info)
+    print_summary(info, stream=sys.stderr)
     return 0
 
 

@@ -315,8 +315,8 @@ def _check_particles(src, case):
         if math.prod(c) > MAX_PARTICLES:
             _fail(src, "particles.arrangement.counts", c, "",
                   f"{math.prod(c)} spheres; at most {MAX_PARTICLES}")
-    elif arr["type"] == "list":
-        p = arr["positions_cm"]
+    p = arr["positions_cm"]
+    if arr["type"] == "list" or p:
         if len(p) > MAX_PARTICLES:
             _fail(src, "particles.arrangement.positions_cm", p, "cm", f"at most {MAX_PARTICLES} spheres")
         if not all(isinstance(q, list) and len(q) == 3 and all(_is_number(x) for x in q) for q in p):

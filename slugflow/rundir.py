@@ -74,6 +74,7 @@ class RunDir:
     def open(self, resume=False, force=False) -> Path:
         try:
             self.out.mkdir(parents=True, exist_ok=True)
+            self._check_owner()          # before the lock file is made: a foreign folder stays as it is
             self._lock()
             self._check_owner()
             previous = self._previous_status()
