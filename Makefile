@@ -1,5 +1,5 @@
 # Two commands do everything (README.md):  make figures   and   make test
-.PHONY: setup setup-python figures smoke test test-fast bench lint
+.PHONY: setup setup-python figures smoke smoke-dlm test test-fast bench lint
 SNAKE := .venv/bin/snakemake
 
 setup:                 ## Python env + CFD-DEM build (Debian packages, OpenFOAM app)
@@ -13,6 +13,9 @@ figures: setup         ## full profile: every case, every figure, summary + clai
 
 smoke: setup           ## the small smoke profile of the whole workflow (results/smoke)
 	$(SNAKE) --cores 2 --config profile=smoke
+
+smoke-dlm: setup-python  ## the smoke profile with dlm only: no root, no Debian packages (results/smoke)
+	$(SNAKE) --cores 2 --config profile=smoke 'simulators=[dlm]'
 
 test: setup            ## the whole test suite (incl. slow verification and the smoke workflow)
 	.venv/bin/python -m pytest -ra
