@@ -77,6 +77,13 @@ def _report(a):
     write_report(a.out, a.results, a.profile, a.readme, a.compare, a.claims, a.figures)
 
 
+def _bands(a):
+    from .bands import fig_bands
+    jsons = [Path(p).with_name("compare.json") for p in a.compare]
+    fig_bands([j for j in jsons if j.parent.parent.name == "compare"], a.out,
+              hertz_jsons=[j for j in jsons if j.parent.parent.name == "compare-hertz"])
+
+
 def _publish(a):
     from .publish import publish
     publish(a.results, a.dest, a.profile)
@@ -120,6 +127,9 @@ def main(argv=None):
     p.add_argument("--compare", nargs="*", default=[])
     p.add_argument("figures", nargs="*")
     p.set_defaults(f=_report)
+    p = sub.add_parser("bands")
+    p.add_argument("--out", required=True); p.add_argument("compare", nargs="+")
+    p.set_defaults(f=_bands)
     p = sub.add_parser("publish")
     p.add_argument("results"); p.add_argument("dest"); p.add_argument("--profile", required=True)
     p.set_defaults(f=_publish)

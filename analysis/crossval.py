@@ -195,30 +195,3 @@ def write_comparison(test, ref, outdir, test2=None, ref2=None, orders=None, test
     atomic_write_text(outdir / "compare.json", json.dumps(c, indent=1, default=float) + "\n")
     atomic_write_text(outdir / "compare.csv", pd.DataFrame([summary_row(c)]).to_csv(index=False))
     return c
-
-
-def fig_bands(compare_jsons, path, hertz_jsons=()):
-    """Steady slug speed of each case by both methods, with each method's Richardson band (error bar)
-    where a second resolution was run; dlm with the matched contact law (triangles) where run."""
-    cs = [json.loads(Path(p).read_text()) for p in compare_jsons]
-    hz = {c["case"]: c for c in (json.loads(Path(p).read_text()) for p in hertz_jsons)}
-    fig, ax = plt.subplots(figsize=(max(4.0, 0.9 * len(cs) + 2), 3.6))
-    x = np.arange(len(cs))
-    for k, (role, marker) in enumerate((("test", "o"), ("ref", "s"))):
-        vals = [c["slug"]["phases"][0][f"steady_speed_{role}_cm_s"] for c in cs]
-        bands = [c["bands"].get(c[role], {}).get("band", 0.0) for c in cs]
-        ax.errorbar(x + (k - 0.5) * 0.3, vals, yerr=bands, fmt=marker, capsize=4,
-                    label=f"{cs[0][role]} (bar: Richardson band)" if cs else role)
-    xs = [k for k, c in enumerate(cs) if c["case"] in hz]
-    if xs:
-        hc = [hz[cs[k]["case"]] for k in xs]
-        ax.errorbar(xs, [c["slug"]["phases"][0]["steady_speed_test_cm_s"] for c in hc],
-                    yerr=[c["bands"].get(c["test"], {}).get("band", 0.0) for c in hc], fmt="^", capsize=4,
-                    label="dlm, matched Hertz contact (bar: band in space)")
-    ax.set_xticks(x, [c["case"] for c in cs])
-    ax.set_ylabel("steady slug speed along the flow (cm/s)")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=DPI)
-    plt.close(fig)

@@ -9,6 +9,10 @@ import pandas as pd
 
 from .figures import FIGURES
 
+CAPTIONS = dict(FIGURES, overlay="dlm vs cfddem: centre of mass and mean velocity vs time",
+                snapshots="dlm (top) and cfddem (bottom) particles at the same times",
+                bands="steady slug speeds with Richardson bands", walls="Side walls: periodic vs walls in y")
+
 
 def _table_html(csv_path):
     df = pd.read_csv(csv_path)
@@ -21,8 +25,13 @@ def write_index(path, figure_paths, summary_csv=None, claims_csv=None, walls_csv
     root = path.parent
     groups = {}
     for p in map(Path, figure_paths):
-        # results/<sim>/<case>/figures/<name>.png  or  results/<sim>/<name>.png
-        key = f"{p.parts[-4]} / case {p.parts[-3]}" if p.parent.name == "figures" else p.parent.name
+        # results/<sim>/<case>/figures/<name>.png, results/compare*/<case>/<name>.png, results/<dir>/<name>.png
+        if p.parent.name == "figures":
+            key = f"{p.parts[-4]} / case {p.parts[-3]}"
+        elif p.parent.parent.name.startswith("compare"):
+            key = f"{p.parent.parent.name} / case {p.parent.name}"
+        else:
+            key = p.parent.name
         groups.setdefault(key, []).append(p)
     out = ["<!DOCTYPE html>", "<html><head><meta charset='utf-8'>", f"<title>{html.escape(title)}</title>",
            "<style>body{font-family:sans-serif;margin:1.5em} img{max-width:48%;margin:4px;border:1px solid #ccc}"
@@ -38,7 +47,7 @@ def write_index(path, figure_paths, summary_csv=None, claims_csv=None, walls_csv
         out.append(f"<h3>{html.escape(key)}</h3>")
         for p in sorted(groups[key]):
             rel = html.escape(os.path.relpath(p, root))
-            cap = html.escape(FIGURES.get(p.stem, p.stem))
+            cap = html.escape(CAPTIONS.get(p.stem, p.stem))
             out.append(f"<a href='{rel}'><img src='{rel}' alt='{cap}' title='{cap}'></a>")
     out.append("</body></html>")
     path.write_text("\n".join(out) + "\n")
@@ -46,6 +55,6 @@ def write_index(path, figure_paths, summary_csv=None, claims_csv=None, walls_csv
     md = [f"# {title}\n"]
     for key in sorted(groups):
         md.append(f"## {key}\n")
-        md += [f"![{FIGURES.get(p.stem, p.stem)}]({os.path.relpath(p, root)})" for p in sorted(groups[key])]
+        md += [f"![{CAPTIONS.get(p.stem, p.stem)}]({os.path.relpath(p, root)})" for p in sorted(groups[key])]
         md.append("")
     path.with_suffix(".md").write_text("\n".join(md) + "\n")

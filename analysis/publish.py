@@ -1,6 +1,10 @@
 """Copy a profile's small outputs (tables, slug CSVs, metrics, figures, index) into a folder meant to be
 committed (docs/results), keeping their relative paths, plus a README.md naming the git revision(s) and
-wall times that produced them.  Large files (particles.parquet, VTK fields, checkpoints) are left out."""
+wall times that produced them.  Large files (particles.parquet, VTK fields, checkpoints) are left out.
+
+Only results of one clean git revision are published (``check_revisions``): a run from a revision with
+uncommitted changes (``-dirty``), of an unknown revision, or a mix of revisions is refused with one line, and
+nothing is copied."""
 from __future__ import annotations
 
 import json
@@ -12,8 +16,45 @@ SMALL = ("*.csv", "*.md", "*.html", "*.json", "*.png")
 SKIP_NAMES = {"checkpoint.npz"}
 
 
+class PublishError(ValueError):
+    """The results may not be published (one line)."""
+
+
+def run_revisions(results: Path) -> dict:
+    """git revision -> run directories (relative) of every run.json below ``results``."""
+    out = {}
+    for info_path in sorted(Path(results).glob("*/*/run.json")):
+        try:
+            rev = json.loads(info_path.read_text()).get("git_revision")
+        except ValueError:
+            rev = None
+        out.setdefault(str(rev), []).append(str(info_path.parent.relative_to(results)))
+    return out
+
+
+def check_revisions(results: Path, profile: str = "") -> str:
+    """The one clean revision of all runs, or PublishError."""
+    revs = run_revisions(results)
+    if profile == "full":
+        revs = {r: [d for d in ds if not d.startswith("smoke")] for r, ds in revs.items()}
+        revs = {r: ds for r, ds in revs.items() if ds}
+    if not revs:
+        raise PublishError(f"publish: no run.json below {results}")
+    bad = {r: ds for r, ds in revs.items() if r.endswith("-dirty") or r in ("None", "unknown")}
+    if bad:
+        r, ds = next(iter(bad.items()))
+        raise PublishError(f"publish: {sum(map(len, bad.values()))} runs come from a revision with "
+                           f"uncommitted changes or none ({r}: {', '.join(ds[:3])}...); commit, rerun "
+                           "from the clean checkout, then publish")
+    if len(revs) > 1:
+        raise PublishError(f"publish: the runs come from {len(revs)} git revisions ({', '.join(sorted(revs))}); "
+                           "rerun the profile from one clean revision, then publish")
+    return next(iter(revs))
+
+
 def publish(results: Path, dest: Path, profile: str) -> list[Path]:
     results, dest = Path(results), Path(dest)
+    revision = check_revisions(results, profile)
     if dest.exists():
         shutil.rmtree(dest)
     copied = []
@@ -35,6 +76,7 @@ def publish(results: Path, dest: Path, profile: str) -> list[Path]:
                      bool(info.get("synthetic"))))
     total = sum(r[3] or 0 for r in runs)
     lines = [f"# Results of the `{profile}` profile\n",
+             f"Every run below comes from git revision `{revision}` (clean).\n",
              f"Published {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())} from `{results}` by "
              "`snakemake --cores 2 publish`. The report: [report.md](report.md) (or [report.html](report.html)); "
              "[index.html](index.html) (or [index.md](index.md)) shows every figure with the summary and claims "

@@ -3,7 +3,10 @@ HTML twin ``report.html`` (same content, images linked, tables as HTML).
 
 Sections (headings are fixed: tests look for them): Cross-validation (dlm vs cfddem per case, with the
 Richardson bands), Thesis claims for both methods, Summary, Verification (quoted from README.md, not
-recomputed), Settings and versions, Wall time of each run, Figures.
+recomputed), Settings and versions, Wall time of each run, Figures.  The first lines say which git
+revision(s) produced the runs (and, for the smoke profile, that its numbers are not physical); the contents
+line links to the sections.  Wide tables are transposed or split (``md_table``); the HTML is rendered by
+markdown-it-py.  The bands figure is drawn by ``analysis.cli bands`` (rule ``bands``), not here.
 """
 from __future__ import annotations
 
@@ -11,6 +14,7 @@ import html
 import json
 import math
 import os
+import re
 from pathlib import Path
 
 import pandas as pd
@@ -24,23 +28,65 @@ SECTIONS = ["Cross-validation: dlm vs cfddem", "Thesis claims for both methods",
 CAPTIONS = dict(FIGURES, overlay="dlm vs cfddem: centre of mass and mean velocity vs time",
                 snapshots="dlm (top) and cfddem (bottom) particles at the same times",
                 walls="Side walls: periodic vs walls in y")
-# the report also writes <results>/compare/bands.png (steady speeds with bands) when it has comparisons
+# <results>/compare/bands.png (steady speeds with bands) is drawn by analysis/bands.py (rule bands)
+
+
+SIGNIFICANT = 4          # significant digits of the numbers in the report's tables
+MAX_COLUMNS = 9          # wider tables are transposed (few rows) or split into column groups
 
 
 def _cell(v):
+    if isinstance(v, bool):
+        return str(v)
     if isinstance(v, float):
-        return "" if math.isnan(v) else f"{v:.4g}"
+        return "" if math.isnan(v) else f"{v:.{SIGNIFICANT}g}"
+    if isinstance(v, str):
+        # numbers written as text (e.g. lists of layer speeds) are rounded too
+        v = re.sub(r"-?\d+\.\d{3,}(?:e[-+]?\d+)?", lambda m: f"{float(m.group()):.{SIGNIFICANT}g}", v)
     return str(v).replace("|", "\\|").replace("\n", " ")
 
 
-def md_table(df: pd.DataFrame) -> str:
-    lines = ["| " + " | ".join(map(str, df.columns)) + " |", "|" + "---|" * len(df.columns)]
+def _plain_table(df):
+    lines = ["| " + " | ".join(_cell(c) for c in df.columns) + " |", "|" + "---|" * len(df.columns)]
     lines += ["| " + " | ".join(_cell(v) for v in row) + " |" for row in df.itertuples(index=False)]
     return "\n".join(lines)
 
 
-def claims_pivot(claims: pd.DataFrame) -> pd.DataFrame:
-    """claim / metric -> value and holds of each simulator side by side."""
+def md_table(df: pd.DataFrame, max_columns=MAX_COLUMNS) -> str:
+    """A markdown table of at most ``max_columns`` columns: a wider one with few rows is transposed
+    (its first column becomes the header), one with many rows is split into groups of columns, each
+    repeating the first column."""
+    if len(df.columns) <= max_columns:
+        return _plain_table(df)
+    key = df.columns[0]
+    if len(df) < max_columns:
+        t = df.set_index(key).T.reset_index().rename(columns={"index": key})
+        t.columns = [str(c) for c in t.columns]
+        return _plain_table(t)
+    rest = list(df.columns[1:])
+    step = max_columns - 1
+    return "\n\n".join(_plain_table(df[[key] + rest[i:i + step]]) for i in range(0, len(rest), step))
+
+
+def slug(heading: str) -> str:
+    """The anchor GitHub (and report.html) give a heading."""
+    return re.sub(r"[^\w\- ]", "", heading.strip().lower()).replace(" ", "-")
+
+
+def revision_line(runs: pd.DataFrame) -> str:
+    revs = sorted(set(runs["git revision"].astype(str))) if not runs.empty else []
+    unclean = runs["git revision"].astype(str).map(lambda r: r.endswith("-dirty") or r in ("unknown", "None"))
+    if len(revs) == 1 and not unclean.any():
+        return f"All {len(runs)} runs come from one clean git revision, `{revs[0]}`."
+    return (f"**Not from one clean revision:** the {len(runs)} runs come from {len(revs)} git revisions "
+            f"({', '.join(f'`{r}`' for r in revs)})"
+            + (f"; {int(unclean.sum())} runs from a revision with uncommitted changes" if unclean.any() else "")
+            + ". Rerun the profile from a clean checkout before publishing.")
+
+
+def claims_pivot(claims: pd.DataFrame, notes=False) -> pd.DataFrame:
+    """claim / metric -> value and holds of each simulator side by side (with ``notes``: one column
+    collecting each simulator's note, e.g. "not steady")."""
     keys = ["claim", "cases", "metric", "expected"]
     sims = list(dict.fromkeys(claims["simulator"]))
     out = None
@@ -48,6 +94,14 @@ def claims_pivot(claims: pd.DataFrame) -> pd.DataFrame:
         part = claims[claims["simulator"] == s][keys + ["value", "holds"]].rename(
             columns={"value": f"{s} value", "holds": f"{s} holds"})
         out = part if out is None else out.merge(part, on=keys, how="outer", sort=False)
+    if notes and "note" in claims.columns:
+        col = {}
+        for s in sims:
+            part = claims[claims["simulator"] == s]
+            for _, r in part.iterrows():
+                if str(r["note"]).strip():
+                    col.setdefault(tuple(r[k] for k in keys), []).append(f"{s}: {r['note']}")
+        out["notes"] = ["; ".join(col.get(tuple(r[k] for k in keys), [])) for _, r in out.iterrows()]
     return out
 
 
@@ -141,8 +195,13 @@ def write_report(out, results, profile, readme, compare_csvs, claims_csv, figure
     root = out.parent
     rel = lambda p: os.path.relpath(p, root)
     summary_csv = summary_csv or results / "summary.csv"
-    md = [f"# slugflow report, profile `{profile}`\n",
-          "Contents: " + " · ".join(SECTIONS) + "\n"]
+    runs = run_rows(results)
+    md = []
+    if profile == "smoke":
+        md.append("**The numbers in this report are not physical**: the smoke profile runs a coarse grid for a "
+                  "few hundredths of a second to check the pipeline, not the physics.\n")
+    md += [f"# slugflow report, profile `{profile}`\n", revision_line(runs) + "\n",
+           "Contents: " + " · ".join(f"[{s}](#{slug(s)})" for s in SECTIONS) + "\n"]
     # cross-validation
     md.append(f"## {SECTIONS[0]}\n")
     main_csvs = [p for p in compare_csvs if not _is_hertz(p)]
@@ -162,9 +221,6 @@ def write_report(out, results, profile, readme, compare_csvs, claims_csv, figure
                   "(eqs 12–13), cfddem LIGGGHTS's Hertz–Mindlin.\n")
         md.append(md_table(cmp.drop(columns=["test", "ref"])) + "\n")
         bands_png = Path(main_csvs[0]).parent.parent / "bands.png"
-        from .crossval import fig_bands
-        fig_bands([Path(p).with_name("compare.json") for p in main_csvs], bands_png,
-                  hertz_jsons=[Path(p).with_name("compare.json") for p in hertz_csvs])
         md.append(f"![steady slug speeds with Richardson bands]({rel(bands_png)})\n")
         md += band_assumptions(main_csvs) + [""]
         md += [f"Per case: `{rel(Path(p).parent)}/compare.json` holds every number." for p in main_csvs[:1]]
@@ -189,7 +245,7 @@ def write_report(out, results, profile, readme, compare_csvs, claims_csv, figure
     md.append(f"## {SECTIONS[1]}\n")
     claims = pd.read_csv(claims_csv, keep_default_na=False)
     md.append(f"Full table with the claims' text: [{Path(claims_csv).name}]({rel(claims_csv)}).\n")
-    md.append(md_table(claims_pivot(claims)) + "\n")
+    md.append(md_table(claims_pivot(claims, notes=True)) + "\n")
     if Path(summary_csv).exists():
         md.append(f"## {SECTIONS[2]}\n")
         md.append(md_table(pd.read_csv(summary_csv)) + "\n")
@@ -197,9 +253,18 @@ def write_report(out, results, profile, readme, compare_csvs, claims_csv, figure
     md.append("Quoted from README.md (the tests in `tests/` check these; not recomputed by this pipeline).\n")
     md += readme_verification(readme) or ["README.md has no verification section."]
     md.append("")
-    runs = run_rows(results)
     md.append(f"## {SECTIONS[4]}\n")
-    md.append(md_table(runs.drop(columns=["wall time (s)"])) + "\n" if not runs.empty else "No runs.\n")
+    if not runs.empty:
+        settings = runs.drop(columns=["wall time (s)"])
+        if settings["git revision"].nunique() == 1:
+            settings = settings.drop(columns=["git revision"])      # stated once at the top
+        versions = settings.pop("versions")
+        md.append(md_table(settings) + "\n")
+        md.append("Versions: " + "; ".join(f"{r}: {v}" for r, v in
+                                           zip(runs["run"], versions) if v) + "\n"
+                  if versions.nunique() > 1 else f"Versions (every run): {versions.iloc[0]}\n")
+    else:
+        md.append("No runs.\n")
     md.append(f"## {SECTIONS[5]}\n")
     if not runs.empty:
         md.append(md_table(runs[["run", "steps", "ms/step", "wall time (s)"]]) + "\n")
@@ -220,36 +285,19 @@ def write_report(out, results, profile, readme, compare_csvs, claims_csv, figure
 
 
 def to_html(md_text: str, title: str) -> str:
-    """Minimal renderer of the markdown written above: headings, tables, images, paragraphs."""
-    import re
-    body, table = [], []
-
-    def flush():
-        if table:
-            rows = [r for r in table if not re.fullmatch(r"\|(---\|)+", r)]
-            cells = [[c.strip().replace("\\|", "|") for c in re.split(r"(?<!\\)\|", r)[1:-1]] for r in rows]
-            body.append("<table class='tbl'><tr>" + "".join(f"<th>{html.escape(c)}</th>" for c in cells[0])
-                        + "</tr>" + "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in r) + "</tr>"
-                                            for r in cells[1:]) + "</table>")
-            table.clear()
-
-    for ln in md_text.splitlines():
-        if ln.startswith("|"):
-            table.append(ln)
-            continue
-        flush()
-        m = re.fullmatch(r"(#+) (.*)", ln)
-        img = re.fullmatch(r"!\[(.*)\]\((.*)\)", ln)
-        if m:
-            n = len(m.group(1))
-            body.append(f"<h{n}>{html.escape(m.group(2))}</h{n}>")
-        elif img:
-            a, src = html.escape(img.group(1)), html.escape(img.group(2))
-            body.append(f"<a href='{src}'><img src='{src}' alt='{a}' title='{a}'></a>")
-        elif ln.strip():
-            body.append(f"<p>{html.escape(ln)}</p>")
-    flush()
+    """The report's markdown as an HTML page (markdown-it-py, CommonMark + tables; raw HTML in the text
+    is escaped); headings get the ids of ``slug`` so the contents line links work."""
+    from markdown_it import MarkdownIt
+    mdit = MarkdownIt("commonmark", {"html": False}).enable("table")
+    tokens = mdit.parse(md_text)
+    for k, tok in enumerate(tokens):
+        if tok.type == "heading_open":
+            tok.attrSet("id", slug(tokens[k + 1].content))
+        elif tok.type == "table_open":
+            tok.attrSet("class", "tbl")
+    body = mdit.renderer.render(tokens, mdit.options, {})
     return ("<!DOCTYPE html>\n<html><head><meta charset='utf-8'><title>" + html.escape(title) + "</title>"
-            "<style>body{font-family:sans-serif;margin:1.5em} img{max-width:48%;margin:4px;border:1px solid #ccc}"
-            " .tbl{border-collapse:collapse;font-size:12px} .tbl td,.tbl th{border:1px solid #ccc;padding:2px 5px}"
-            "</style></head><body>\n" + "\n".join(body) + "\n</body></html>\n")
+            "<style>body{font-family:sans-serif;margin:1.5em;max-width:1400px} img{max-width:48%;margin:4px;"
+            "border:1px solid #ccc} .tbl{border-collapse:collapse;font-size:12px;margin-bottom:1em}"
+            " .tbl td,.tbl th{border:1px solid #ccc;padding:2px 5px} code{background:#f4f4f4}"
+            "</style></head><body>\n" + body + "\n</body></html>\n")

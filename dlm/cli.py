@@ -28,7 +28,7 @@ class _Parser(argparse.ArgumentParser):
     """argparse that reports a usage mistake in one line, like every other error."""
 
     def error(self, message):
-        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+        self.exit(2, f"dlm: error: {message} (see {self.prog} --help)\n")
 
 
 def _load(path, overrides, threads=None, max_memory_gib=None):

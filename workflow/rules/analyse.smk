@@ -103,7 +103,7 @@ rule walls:
 
 rule index:
     input:
-        figures=all_figures(),
+        figures=all_figures() + all_compare_figures() + ([f"{RES}/compare/bands.png"] if COMPARE else []),
         summary=f"{RES}/summary.csv",
         claims=f"{RES}/claims.csv",
         walls=walls_tables(),

@@ -23,10 +23,29 @@ rule compare:
         "{params.python} -m analysis.cli compare {params.args} > {log} 2>&1"
 
 
+rule bands:
+    # steady slug speeds of every case with the Richardson bands (analysis/bands.py)
+    input:
+        all_compare_csv(),
+    output:
+        f"{RES}/compare/bands.png",
+    params:
+        python=PYTHON,
+    conda:
+        "../envs/slugflow.yaml"
+    log:
+        f"logs/{PROFILE}/bands.log",
+    benchmark:
+        f"benchmarks/{PROFILE}/bands.tsv"
+    shell:
+        "{params.python} -m analysis.cli bands --out {output} {input} > {log} 2>&1"
+
+
 rule report:
     input:
         figures=all_figures(),
         compare_figures=all_compare_figures(),
+        bands=[f"{RES}/compare/bands.png"] if COMPARE else [],
         compare=all_compare_csv(),
         claims=f"{RES}/claims.csv",
         summary=f"{RES}/summary.csv",
@@ -36,7 +55,6 @@ rule report:
     output:
         md=f"{RES}/report.md",
         html=f"{RES}/report.html",
-        bands=[f"{RES}/compare/bands.png"] if COMPARE else [],
     params:
         python=PYTHON,
         profile=PROFILE,
