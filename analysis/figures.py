@@ -3,7 +3,10 @@
   fig5_2a_com       centre of mass x, y, z vs t (Fig. 5.2a)
   fig5_2b_velocity  mean translational velocity components vs t (Fig. 5.2b)
   fig5_3_x          x of the centre of mass and x velocity vs t (Fig. 5.3)
-Event times (cases C, D) are marked by dashed vertical lines.
+Event times (cases C, D) are marked by dashed vertical lines.  A panel whose series is zero or constant
+to round-off (e.g. the mean y velocity of a slug symmetric in y: 1e-16 cm/s) says so instead of plotting
+the round-off; axes never use an offset ("1e-7+4e-1").  Positions along a periodic axis are unwrapped (the
+centre of mass keeps moving past the period) and labelled so.
 """
 from __future__ import annotations
 
@@ -39,13 +42,55 @@ def _mark_events(ax, run):
         ax.axvline(te, color="k", ls="--", lw=0.8, label="event" if k == 0 else None)
 
 
+ROUND_OFF = 1e-9          # relative size below which a series or its variation is round-off
+
+
+def round_off_kind(y, scale):
+    """'zero' if |y| is round-off against ``scale`` (the largest magnitude of the figure's panels),
+    'constant' if y varies only by round-off of its own size, else None."""
+    y = np.asarray(y, dtype=float)
+    y = y[np.isfinite(y)]
+    if not len(y):
+        return None
+    big = float(np.abs(y).max())
+    if big <= ROUND_OFF * max(scale, 1e-300) or big == 0.0:
+        return "zero"
+    if float(y.max() - y.min()) <= ROUND_OFF * big:
+        return "constant"
+    return None
+
+
+def _plot_series(ax, t, y, scale):
+    kind = round_off_kind(y, scale)
+    ax.ticklabel_format(axis="y", useOffset=False)
+    if kind == "zero":
+        ax.axhline(0.0, lw=1.4)
+        ax.set_ylim(-1, 1)
+        ax.set_yticks([0])
+        ax.text(0.5, 0.6, "0 (symmetric; |value| below round-off)", transform=ax.transAxes, ha="center",
+                fontsize=8)
+    elif kind == "constant":
+        v = float(np.nanmean(y))
+        ax.axhline(v, lw=1.4)
+        ax.set_ylim(v - 0.01 * abs(v), v + 0.01 * abs(v))
+        ax.text(0.5, 0.6, f"constant {v:.6g} (varies only by round-off)", transform=ax.transAxes,
+                ha="center", fontsize=8)
+    else:
+        ax.plot(t, y, lw=1.4)
+    return kind
+
+
 def _time_series(run, columns, labels, ylabel, path):
     s = run.slug
     fig, axes = plt.subplots(len(columns), 1, figsize=(6.4, 2.0 * len(columns) + 0.6), sharex=True)
     axes = np.atleast_1d(axes)
+    groups = {}                       # panels of the same quantity share one scale
+    for col in columns:
+        groups.setdefault(col.split("_")[0], []).append(col)
+    scale = {col: float(np.nanmax(np.abs(s[groups[col.split("_")[0]]].to_numpy()))) for col in columns}
     for ax, col, lab in zip(axes, columns, labels):
-        ax.plot(s["t_s"], s[col], lw=1.4)
-        ax.set_ylabel(f"{lab} {ylabel}")
+        _plot_series(ax, s["t_s"], s[col], scale[col])
+        ax.set_ylabel(f"{lab} {ylabel}".strip(), fontsize=9)
         ax.grid(alpha=0.3)
         _mark_events(ax, run)
     if run.event_times:
@@ -58,7 +103,10 @@ def _time_series(run, columns, labels, ylabel, path):
 
 
 def fig_com(run, path):
-    _time_series(run, ["com_x_cm", "com_y_cm", "com_z_cm"], ["x", "y", "z"], "of centre of mass (cm)", path)
+    periodic = [b == "periodic" for b in run.case["domain"]["boundaries"]]
+    labels = [f"{a} of centre of mass (cm)" + (",\nunwrapped (periodic)" if periodic[k] else "")
+              for k, a in enumerate("xyz")]
+    _time_series(run, ["com_x_cm", "com_y_cm", "com_z_cm"], labels, "", path)
 
 
 def fig_velocity(run, path):
@@ -104,13 +152,18 @@ def fig_snapshots(run, path, times=None):
         ax.set_title(f"t = {t_shown:.4g} s", fontsize=10)
         ax.view_init(elev=18, azim=-60)
         ax2 = fig.add_subplot(gs[1, k])
-        # circles of the true radius in the yz plane, seen from above (along -x): higher ones on top
+        # circles of the true radius in the yz plane, seen from above (along -x), higher ones on top;
+        # each layer shifted by `shift` in y and z so that layers stacked exactly (t = 0) stay visible
+        R = float(f["radius_cm"].iloc[0])
+        shift = 0.35 * R
         for n in np.argsort(X[:, 0]):
             (x, y, z), col = X[n], c[n]
-            ax2.add_patch(plt.Circle((z, y), f["radius_cm"].iloc[0], color=col, ec="k", lw=0.3, alpha=0.8))
-        ax2.set_xlim(0, L[2]); ax2.set_ylim(0, L[1]); ax2.set_aspect("equal")
+            d = shift * lid[int(f["id"].iloc[n])]
+            ax2.add_patch(plt.Circle((z + d, y + d), R, color=col, ec="k", lw=0.3, alpha=0.8))
+        ax2.set_xlim(0, L[2] + 2 * shift); ax2.set_ylim(0, L[1] + 2 * shift); ax2.set_aspect("equal")
         ax2.set_xlabel("z (cm)"); ax2.set_ylabel("y (cm)")
-        ax2.set_title(f"yz plane, t = {t_shown:.4g} s", fontsize=9)
+        ax2.set_title(f"yz plane, t = {t_shown:.4g} s; middle/top layer drawn shifted by "
+                      f"{shift:.3g}/{2 * shift:.3g} cm in y and z", fontsize=7)
     handles = [plt.Line2D([], [], marker="o", ls="", color=col, label=lab)
                for col, lab in zip(LAYER_COLOURS, ["bottom layer", "middle layer", "top layer"])]
     fig.legend(handles=handles, loc="lower center", ncol=3, fontsize=8)

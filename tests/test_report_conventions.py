@@ -170,3 +170,11 @@ def test_readme_and_project_files():
     make = (ROOT / "Makefile").read_text()
     assert re.search(r"^smoke-dlm: setup-python", make, re.M) and "simulators=[dlm]" in make
     assert re.search(r"^figures: setup", make, re.M) and re.search(r"^test: setup", make, re.M)
+
+
+def test_round_off_panels_are_named_not_plotted():
+    from analysis.figures import round_off_kind
+    assert round_off_kind([1e-16, -2e-16, 0.0], scale=3.0) == "zero"
+    assert round_off_kind([0.4 + 1e-13, 0.4 - 1e-13, 0.4], scale=0.4) == "constant"
+    assert round_off_kind([0.0, 0.01, 0.02], scale=0.02) is None
+    assert round_off_kind([0.0, 0.0], scale=0.0) == "zero"
