@@ -210,6 +210,9 @@ def test_publish_copies_small_outputs_only(tmp_path, run_a):
     from analysis.publish import publish
     res = tmp_path / "results"
     shutil.copytree(run_a.path, res / "dlm" / "A")
+    info = json.loads((res / "dlm/A/run.json").read_text())
+    info["git_revision"] = "0123456789ab"        # publish takes one clean revision only (a dirty tree here)
+    (res / "dlm/A/run.json").write_text(json.dumps(info))
     (res / "summary.csv").write_text("a\n1\n")
     (res / "smoke" / "dlm").mkdir(parents=True)
     (res / "smoke" / "summary.csv").write_text("a\n1\n")
