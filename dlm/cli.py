@@ -35,15 +35,12 @@ def _load(path, overrides, threads=None, max_memory_gib=None):
     """Case + the checks that need the solver (h divides the box, memory); raises CaseError."""
     case = load_case(path, overrides)
     src = Path(path).name
-    from .grid import Grid
+    from .fluid.grid import Grid
     try:
         grid = Grid.from_case(case)
     except ValueError as exc:
         raise CaseError(f"{src}: {exc}")
     col = case["dlm"]["collision"]
-    if col["model"] == "hertz" and col["position_update"] == "thesis":
-        raise CaseError(f"{src}: key 'dlm.collision.position_update' = 'thesis': eq. 31 "
-                        "belongs to the thesis repulsion; use trapezoid with model hertz")
     cores = os.cpu_count() or 1
     for where, n in (("--threads", threads), ("key 'dlm.threads'", case["dlm"]["threads"])):
         if n is not None and not 0 <= n <= cores:

@@ -119,14 +119,14 @@ SCHEMA = {
                                doc="apply the last constraint multiplier as a body force (dlm/constraint.py)"),
         "collision": {
             # thesis: eqs 12-13 repulsion; hertz: the matched contact law of the CFD-DEM reference
-            # (contact: section; dlm/contact_hertz.py); none: no collision force
+            # (contact: section; dlm/particles/hertz.py); none: no collision force
             "model": F("str", default="thesis", choices=("thesis", "hertz", "none")),
             "range_h": F("float", default=1.5, unit="h", positive=True),
             "eps_w": F("float", default=1.0e-5, unit="cm^3/dyn", positive=True),
             "eps_p": F("float", default=2.0e-5, unit="cm^3/dyn", positive=True),
             "substeps": F("int", default=20, unit="-", positive=True),
             # 'trapezoid': X^{n+1} = X^n + dt (U^n + U^{n+1})/2; 'thesis': eq. 31 as printed, which
-            # adds the collision displacement a second time (dlm/simulation.py explains)
+            # adds the collision displacement a second time (docs/design.md, "Position update")
             "position_update": F("str", default="trapezoid", choices=("trapezoid", "thesis")),
         },
         "checkpoint_every_steps": F("int", default=500, unit="steps", positive=True),
@@ -152,6 +152,15 @@ EVENT_KEYS = {
 }
 
 AXES = "xyz"
+
+
+def event_values(case) -> dict:
+    """{key: value} of the EVENT_KEYS at t = 0, in the case file's units (events then replace them)."""
+    out = {}
+    for key in EVENT_KEYS:
+        section, name = key.split(".")
+        out[key] = case[section][name]
+    return out
 
 
 def _fail(src, key, value, unit, why):
@@ -324,7 +333,7 @@ def _check_particles(src, case):
     X = particle_positions(case)
     R = case["particles"]["radius_cm"]
     L = np.array(case["domain"]["size_cm"])
-    walls = [b == "wall" for b in case["domain"]["boundaries"]]
+    walls = wall_axes(case)
     if len(X):
         for a in range(3):
             if 2 * R >= L[a]:
@@ -381,6 +390,7 @@ def validate(raw: dict, src="case") -> dict:
     case["events"] = _validate_events(src, raw.get("events") or [], case)
     _check_run(src, case)
     _check_particles(src, case)
+    _check_contact(src, case)
     return case
 
 
@@ -408,6 +418,13 @@ def _check_run(src, case):
               f"above dlm.dt_max_s = {case['dlm']['dt_max_s']} s")
 
 
+def _check_contact(src, case):
+    col = case["dlm"]["collision"]
+    if col["model"] == "hertz" and col["position_update"] == "thesis":
+        _fail(src, "dlm.collision.position_update", "thesis", "",
+              "eq. 31 belongs to the thesis repulsion; use trapezoid with model hertz")
+
+
 def load_case(path, overrides=None) -> dict:
     """Read, override (``["key=value", ...]``) and validate a case file."""
     path = Path(path)
@@ -433,6 +450,11 @@ def load_case(path, overrides=None) -> dict:
 # ----------------------------------------------------------------------------------------------
 # Derived quantities
 # ----------------------------------------------------------------------------------------------
+def wall_axes(case) -> tuple:
+    """Per axis: True for walls at 0 and L, False for periodic."""
+    return tuple(b == "wall" for b in case["domain"]["boundaries"])
+
+
 def flow_axis(case) -> int:
     g = np.abs(case["forcing"]["mean_pressure_gradient_dyn_cm3"])
     return int(np.argmax(g))
