@@ -84,21 +84,31 @@ def cmd_run(args):
 
 
 def _run(case, args, rd):
+    from .guards import Interrupted, StopRequest, watch_pid_from_env
+    from .resume import CheckpointError
     from .runner import Runner, print_summary
     from .simulation import SimulationError
     threads = args.threads if args.threads is not None else (case["dlm"]["threads"] or os.cpu_count())
     base = {"simulator": "dlm", "status": "running", "case": case,
             "git_revision": runio.git_revision(), "versions": {**runio.package_versions(), "dlm": __version__},
             **runio.provenance(args.case, args.set, threads=threads, resumed=bool(args.resume))}
+    stop = StopRequest()
+    runner = Runner(case, rd.work, threads=args.threads, progress=not args.quiet, extra_callbacks=[stop])
+    if args.resume:
+        try:
+            runner.prepare_resume()          # every check before anything is written
+        except CheckpointError as exc:
+            raise RunDirError(str(exc))
     try:
         rd.write_status(base)
-        runner = Runner(case, rd.work, threads=args.threads, progress=not args.quiet)
-        info = runner.run(resume=args.resume)
+        with stop.installed(watch_pid_from_env()):
+            info = runner.run(resume=args.resume)
+    except Interrupted as exc:
+        return _interrupted(runner, rd, base, args, exc)
     except SimulationError as exc:
         _write_failed(rd, base, str(exc))
-        ckpt = rd.work / "checkpoint.npz"
-        where = (f"last checkpoint kept in {ckpt}; fix the case and rerun, or --resume to continue"
-                 if ckpt.exists() else "no checkpoint was written")
+        where = (f"last checkpoint, step {runner.checkpoint_step}, kept in {runner.ckpt_path}"
+                 if runner.checkpoint_step is not None else "no checkpoint was written")
         sys.stderr.write(f"\ndlm: error: {exc} ({where})\n")
         return 3
     except OSError as exc:
@@ -114,6 +124,28 @@ def _run(case, args, rd):
         return 1
     print_summary(info, stream=sys.stderr)
     return 0
+
+
+def _interrupted(runner, rd, base, args, exc):
+    """After a stop request: checkpoint, run.json "interrupted", one line on how to resume."""
+    import shlex
+    import time
+    try:
+        runner.save_now()
+        wall = runner.wall_before + (time.perf_counter() - runner.t_wall0)
+        rd.write_status({**base, **runner.summary(wall, None, args.resume), "status": "interrupted",
+                         "error": str(exc), "ended_utc": runio.utc_now()})
+    except OSError as err:
+        sys.stderr.write(f"\ndlm: {exc}; could not write the checkpoint ({os_reason(err)})\n")
+        return exc.code
+    if rd.replacing:
+        how = ("the completed run in it is kept; rerun with --force to replace it "
+               f"(the stopped run's files are in {rd.work})")
+    else:
+        cmd = ["dlm", "run", args.case, "--out", args.out] + [a for s in args.set for a in ("--set", s)]
+        how = f"checkpoint in {runner.ckpt_path}; resume with: {shlex.join(cmd + ['--resume'])}"
+    sys.stderr.write(f"\ndlm: {exc}; {how}\n")
+    return exc.code
 
 
 def _write_failed(rd, base, why):

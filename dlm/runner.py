@@ -18,8 +18,10 @@ from slugflow import runio
 from .callbacks import (Every, FiniteValues, MinimumTimeStep, OverlapRunaway, OverlapStatistics,
                         TimeStepStatistics, new_statistics)
 from .io import vtk
-from .io.checkpoint import load_checkpoint, save_checkpoint
+from .guards import regime_guards
+from .io.checkpoint import save_checkpoint
 from .io.progress import ProgressReporter
+from .resume import CheckpointError, read_checkpoint
 from .simulation import SUBSTEPS, Simulation, SimulationError, case_digest
 
 TIME_TOL = 1e-12          # s; two times closer than this are the same
@@ -56,7 +58,7 @@ class OutputSchedule:
 
 
 class Runner:
-    def __init__(self, case, out_dir, threads=None, progress=True, stream=None):
+    def __init__(self, case, out_dir, threads=None, progress=True, stream=None, extra_callbacks=()):
         self.case = case
         self.out = Path(out_dir)
         self.sim = Simulation(case, threads=threads)
@@ -75,27 +77,37 @@ class Runner:
             FiniteValues(),
             OverlapStatistics(self.dt_stats),
             OverlapRunaway.half_smallest_radius(self.sim.R),
+            *regime_guards(case, self.sim),
             Every(self._write_due_outputs),
             Every(self._checkpoint, every=case["dlm"]["checkpoint_every_steps"]),
+            *extra_callbacks,                 # e.g. a stop request (dlm/guards.py): after the outputs
         ]
+        self._resume_state = None
+        self.checkpoint_step = None      # step of the last checkpoint written or read
 
     # ------------------------------------------------------------------------------------------
     def _save_checkpoint(self):
+        self.checkpoint_step = self.sim.step_count
         save_checkpoint(self.ckpt_path, {
             "digest": case_digest(self.case), "sim": self.sim.state(),
             "rows": np.array(self.rows), "frames": self.frames, "n_out": self.schedule.n_out,
             "n_field": self.schedule.n_field,
             "wall": self.wall_before + (time.perf_counter() - self.t_wall0),
-            "dt_stats": dict(self.dt_stats)})
+            "dt_stats": dict(self.dt_stats),
+            "run": {k: self.case["run"][k] for k in ("output_interval_s", "field_output_interval_s")}})
+
+    def prepare_resume(self):
+        """Read and check the checkpoint (dlm/resume.py: CheckpointError, nothing written)."""
+        if not self.ckpt_path.exists():
+            raise CheckpointError(f"--resume: no checkpoint in {self.out}")
+        self._resume_state = read_checkpoint(self.ckpt_path, self.case, self.sim)
 
     def _load_checkpoint(self):
-        if not self.ckpt_path.exists():
-            raise SimulationError(f"--resume: no checkpoint in {self.out}")
-        s = load_checkpoint(self.ckpt_path)
-        if s["digest"] != case_digest(self.case):
-            raise SimulationError(f"--resume: {self.ckpt_path} was written for a different case "
-                                  "(physics or numerics changed)")
+        if self._resume_state is None:
+            self.prepare_resume()
+        s, self._resume_state = self._resume_state, None
         self.sim.restore(s["sim"])
+        self.checkpoint_step = self.sim.step_count
         self.rows = [list(r) for r in np.asarray(s["rows"]).reshape(-1, len(runio.SLUG_COLUMNS))]
         self.frames = list(s["frames"])
         self.schedule.n_out, self.schedule.n_field = int(s["n_out"]), int(s["n_field"])
@@ -134,6 +146,10 @@ class Runner:
     def _checkpoint(self, sim, dt, limiter):
         self._write_series()
         self._save_checkpoint()
+
+    def save_now(self):
+        """The series and a checkpoint of the state after the last completed step (on a stop request)."""
+        self._checkpoint(self.sim, None, None)
 
     def _apply_events(self, bar):
         for ev in self.sim.forcing.apply_due(self.sim.t, TIME_TOL):

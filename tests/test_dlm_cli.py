@@ -116,13 +116,14 @@ def test_resume_refuses_a_changed_case(tmp_path, capsys):
     out = tmp_path / "r"
     assert main(args_for(out, 0.004)) == 0
     rc = main(args_for(out, 0.008, ["fluid.viscosity_P=2"]) + ["--resume"])
-    assert rc == 3
+    assert rc == 2          # a checkpoint that does not fit the case: bad input, nothing written
     assert "different case" in capsys.readouterr().err
 
 
 def test_blow_up_stops_with_step_and_time(tmp_path, capsys):
     """An unstable time step (CFL far above 1, inviscid-ish fluid) must stop the run with a
-    message naming the step and time, and keep the last checkpoint."""
+    message naming the step and time, and say truthfully whether a checkpoint was kept (the regime
+    guards of dlm/guards.py catch this one at its first step, before any checkpoint)."""
     out = tmp_path / "boom"
     rc = main(args_for(out, 0.5, ["dlm.cfl=40", "dlm.dt_max_s=0.05", "fluid.viscosity_P=0.0001",
                                   "forcing.mean_pressure_gradient_dyn_cm3=[0,0,5000]",
@@ -130,4 +131,5 @@ def test_blow_up_stops_with_step_and_time(tmp_path, capsys):
     err = capsys.readouterr().err
     assert rc == 3, err
     assert "at step" in err and "t =" in err
-    assert (out / "checkpoint.npz").exists()
+    assert ("kept in" in err) == (out / "checkpoint.npz").exists()
+    assert "no checkpoint was written" in err or "kept in" in err

@@ -1,6 +1,7 @@
 """The run loop (dlm/runner.py) and its callbacks (dlm/callbacks.py): each guard stops the run with
 its message (step and time named) through `dlm run` (exit 3, checkpoint kept), the statistics count
 what they should, and the output schedule hits every stop time exactly without sliver steps."""
+import json
 import math
 from pathlib import Path
 from types import SimpleNamespace
@@ -86,10 +87,13 @@ def test_time_step_statistics_and_cadence():
 # guards in a run: `dlm run` stops with exit 3 and the message, the checkpoint stays
 # ---------------------------------------------------------------------------------------------
 def test_run_stops_below_dt_min(tmp_path, capsys):
-    assert run_cli(tmp_path / "r", ["dlm.dt_min_s=0.01"]) == 3
+    # dt_min above dt_max is refused as input; a tiny CFL number drives the limit below dt_min at step 1
+    assert run_cli(tmp_path / "r", ["dlm.dt_min_s=0.0009", "dlm.cfl=0.0001"]) == 3
     err = capsys.readouterr().err
-    assert "dlm: error: CFL violation at step 0, t = 0 s: dt = 0.001 s < dlm.dt_min_s = 0.01 s" in err
-    assert "last checkpoint kept in" in err and not (tmp_path / "r" / "run.json").exists()
+    assert "dlm: error: CFL violation at step 1, t = 0.001 s: dt = " in err and "< dlm.dt_min_s = 0.0009 s" in err
+    # the message says what is true (no checkpoint before step 500), run.json says "failed"
+    assert "no checkpoint was written" in err and not (tmp_path / "r" / "checkpoint.npz").exists()
+    assert json.loads((tmp_path / "r" / "run.json").read_text())["status"] == "failed"
 
 
 def test_run_stops_on_nan_and_on_runaway_overlap(tmp_path, capsys, monkeypatch):

@@ -1,5 +1,6 @@
 # simulate: one dlm run per case.  dlm writes its files atomically and exits non-zero on failure;
-# Snakemake then deletes whatever outputs exist, so a failed run never counts as done.
+# Snakemake then deletes whatever outputs exist, so a failed run never counts as done.  A dlm run
+# whose Snakemake process is killed checkpoints and stops (SLUGFLOW_WATCH_PID, dlm/guards.py).
 # One rule for every level: {dlmdir} is dlm (the profile's grid), dlm-res2 (its second_resolution),
 # dlm-dt2 (its second_time_step), dlm-hertz (its matched_contact) or dlm-hertz-res2 (matched contact at
 # the second resolution).
@@ -27,5 +28,6 @@ rule dlm_run:
     benchmark:
         f"benchmarks/{PROFILE}/{{dlmdir}}/{{case}}.tsv"
     shell:
-        "{params.dlm} run {input.case} --out {params.outdir} {params.overrides}"
+        # SLUGFLOW_WATCH_PID: the run checkpoints and stops if this Snakemake process dies (dlm/guards.py)
+        "SLUGFLOW_WATCH_PID=$PPID {params.dlm} run {input.case} --out {params.outdir} {params.overrides}"
         " --set dlm.threads={threads} {params.resume} > {log} 2>&1"
