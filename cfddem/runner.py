@@ -9,6 +9,7 @@ import math
 import os
 import signal
 import subprocess
+import threading
 import time
 from pathlib import Path
 
@@ -150,7 +151,8 @@ def run(case, out_dir, n_procs=1, overrides=(), case_file=None, quiet=False, inf
             "versions": {**build_info.versions(), **runio.package_versions(("numpy", "pandas", "pyarrow"))},
             **runio.provenance(case_file, overrides, n_procs=n_procs)}
     base["case_file"] = str(case_file) if case_file else None
-    previous = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    main = threading.current_thread() is threading.main_thread()          # signals: main thread only
+    previous = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)} if main else {}
 
     def on_signal(signum, frame):
         raise Interrupted(f"interrupted by {signal.Signals(signum).name}", 128 + signum)

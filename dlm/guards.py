@@ -124,7 +124,8 @@ class StopRequest(Callback):
                 os._exit(128 + signum)
             self.request(f"interrupted by {name}", 128 + signum)
 
-        old = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
+        main = threading.current_thread() is threading.main_thread()      # signals: main thread only
+        old = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)} if main else {}
         done = threading.Event()
         if watch_pid:
             def watch():
