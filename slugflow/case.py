@@ -226,7 +226,7 @@ def _validate_section(src, prefix, schema, data):
     out = {}
     for k in data:
         if k not in schema:
-            _fail(src, prefix + str(k), data[k], "", "unknown key")
+            _fail(src, short(prefix + str(k))[1:-1], data[k], "", "unknown key")
     for k, spec in schema.items():
         key = prefix + k
         if isinstance(spec, dict):
@@ -255,13 +255,13 @@ def apply_overrides(raw: dict, overrides, src="--set") -> dict:
     raw = copy.deepcopy(raw)
     for item in overrides or []:
         if "=" not in item:
-            raise CaseError(f"{src}: '{item}': expected key=value")
+            raise CaseError(f"{src}: {short(item)}: expected key=value")
         key, text = item.split("=", 1)
         key = key.strip()
         if not isinstance(raw, dict):
             raise CaseError(f"{src}: key '{key}': the case file's top level is not a mapping")
         if _field_at(key) is None or isinstance(_field_at(key), dict):
-            raise CaseError(f"{src}: key '{key}' = {text!r}: unknown key")
+            raise CaseError(f"{src}: key {short(key)} = {short(text)}: unknown key")
         try:
             value = _yaml_load(text)
         except CaseYAMLError as exc:
