@@ -143,7 +143,7 @@ def check_smoke_outputs(repo: Path, simulator_label: str):
     report = (res / "report.md").read_text()
     for heading in REPORT_SECTIONS:
         assert f"\n## {heading}\n" in report, heading
-    assert (res / "report.html").read_text().count("<h2>") >= len(REPORT_SECTIONS)
+    assert (res / "report.html").read_text().count("<h2") >= len(REPORT_SECTIONS)
     for case in CASES:
         assert f"dlm/{case}/figures/fig5_2a_com.png" in report
     if {"dlm", "cfddem"} <= set(SIMULATORS):
