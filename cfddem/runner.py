@@ -178,6 +178,10 @@ def run(case, out_dir, n_procs=1, overrides=(), case_file=None, quiet=False, inf
     finally:
         for s, h in previous.items():
             signal.signal(s, h)
+        try:
+            rd.write_manifest("case")      # a later run removes only what this one wrote in case/
+        except OSError:
+            pass
         rd.close()
     return 0
 

@@ -80,6 +80,10 @@ def cmd_run(args):
     try:
         return _run(case, args, rd)
     finally:
+        try:
+            rd.write_manifest("vtk")       # a later run removes only the VTK files this one wrote
+        except OSError:
+            pass
         rd.close()
 
 

@@ -27,6 +27,7 @@ from pathlib import Path
 from slugflow import runio
 
 MARKER = ".slugflow-run"
+MANIFEST = ".slugflow-manifest"       # inside a folder of ours: the files our run wrote there
 LOCK = ".lock"
 NEXT = ".next"
 # written by the analysis into a run directory: known, kept, never removed here
@@ -123,7 +124,8 @@ class RunDir:
             self._lock_fh = None
 
     def _ours(self):
-        return set(self.files) | set(self.dirs) | {MARKER, LOCK, NEXT, *ANALYSIS}
+        return set(self.files) | set(self.dirs) | {MARKER, LOCK, NEXT, *ANALYSIS} \
+            | {p.name for p in self.out.glob("*.kept-*") if p.name.split(".kept-")[0] in self.dirs}
 
     def _check_owner(self):
         marker = self.out / MARKER
@@ -182,8 +184,43 @@ class RunDir:
         for name in self.files:
             (folder / name).unlink(missing_ok=True)
         for name in self.dirs:
-            self._remove(folder / name)
+            self._remove_ours(folder / name)
         self._clean_temporaries(folder)
+
+    def write_manifest(self, name):
+        """Record the files of our folder ``name`` (in the working directory), so that a later run
+        removes only those and keeps anything a user added."""
+        folder = self.work / name
+        if folder.is_dir():
+            files = sorted(str(p.relative_to(folder)) for p in folder.rglob("*") if p.is_file())
+            runio.atomic_write_text(folder / MANIFEST, "\n".join(files) + "\n")
+
+    def _remove_ours(self, folder):
+        """A folder of ours: with a manifest, remove the listed files (and folders left empty); a
+        folder still holding other files is kept, renamed <name>.kept-N, and named on stderr."""
+        manifest = folder / MANIFEST
+        if not folder.is_dir() or folder.is_symlink() or not manifest.is_file():
+            self._remove(folder)
+            return
+        for rel in manifest.read_text(errors="replace").splitlines():
+            p = folder / rel
+            if rel and ".." not in Path(rel).parts and (p.is_file() or p.is_symlink()):
+                p.unlink()
+        manifest.unlink()
+        for d in sorted((p for p in folder.rglob("*") if p.is_dir()), key=lambda p: -len(p.parts)):
+            if not any(d.iterdir()):
+                d.rmdir()
+        if any(folder.iterdir()):
+            n = 1
+            while folder.with_name(f"{folder.name}.kept-{n}").exists():
+                n += 1
+            kept = folder.with_name(f"{folder.name}.kept-{n}")
+            folder.rename(kept)
+            import sys
+            sys.stderr.write(f"{self.simulator}: note: {folder} held files the earlier run did not write; "
+                             f"kept them in {kept}\n")
+        else:
+            folder.rmdir()
 
     @staticmethod
     def _remove(path):

@@ -110,7 +110,7 @@ def test_completed_run_needs_force_and_survives_a_failed_rerun(tmp_path, capsys)
     assert run(out, "--force", "--set", "run.end_time_s=0.002") == 0
     info = json.loads((out / "run.json").read_text())
     assert info["status"] == "completed" and info["case"]["run"]["end_time_s"] == 0.002
-    assert sorted(p.name for p in (out / "vtk").iterdir()) == \
+    assert sorted(p.name for p in (out / "vtk").iterdir() if not p.name.startswith(".")) == \
         ["fluid_00000.vtr", "fluid_00001.vtr", "particles_00000.vtp", "particles_00001.vtp"]
     assert not (out / ".next").exists()
     for key in ("python", "case_file", "case_file_sha256", "overrides", "started_utc", "ended_utc",
@@ -150,3 +150,21 @@ def test_threads_and_resume_without_checkpoint(tmp_path, capsys):
     assert not (tmp_path / "t").exists()
     assert run(tmp_path / "n", "--resume") == 2
     assert "no checkpoint.npz" in one_line(capsys)
+
+
+def test_user_files_in_our_folders_are_kept(tmp_path, capsys):
+    out = tmp_path / "r"
+    assert run(out, "--set", "run.end_time_s=0.006") == 0
+    (out / "vtk" / "my_notes.txt").write_text("mine")
+    info = json.loads((out / "run.json").read_text())
+    info["status"] = "failed"
+    (out / "run.json").write_text(json.dumps(info))
+    capsys.readouterr()
+    assert run(out) == 0
+    assert "kept them in" in capsys.readouterr().err
+    assert (out / "vtk.kept-1" / "my_notes.txt").read_text() == "mine"
+    assert sorted(p.name for p in (out / "vtk.kept-1").iterdir()) == ["my_notes.txt"]
+    assert len(list((out / "vtk").glob("fluid_*.vtr"))) == 3
+    info["status"] = "failed"
+    (out / "run.json").write_text(json.dumps(info))
+    assert run(out) == 0                       # the kept folder does not make the directory foreign
