@@ -48,3 +48,33 @@ def test_cfddem_run_directory_rules(tmp_path, solver_built):
     assert p.returncode == 0, p.stderr
     assert json.loads((out / "run.json").read_text())["case"]["run"]["end_time_s"] == 0.002
     assert not (out / ".next").exists()
+
+
+def test_cfddem_sigterm_stops_the_solver_and_says_so(tmp_path, solver_built):
+    import signal
+    import time
+    out = tmp_path / "r"
+    proc = subprocess.Popen([sys.executable, "-m", "cfddem", "run", str(REPO / "cases/A.yaml"), "--out", str(out),
+                             "--set", "run.end_time_s=2.0", "--quiet"], cwd=REPO, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    log = out / "case" / "log.cfddemFoam"
+    t0 = time.time()
+    while not (log.exists() and "t = " in log.read_text(errors="replace")):
+        assert proc.poll() is None and time.time() - t0 < 120, proc.communicate()
+        time.sleep(0.1)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 143, err
+    lines = [ln for ln in err.strip().splitlines() if ln.strip()]
+    assert len(lines) == 1 and "SIGTERM" in lines[0] and "Traceback" not in err, err
+    assert json.loads((out / "run.json").read_text())["status"] == "interrupted"
+    assert not (out / "slug.csv").exists()
+    import os
+    left = []
+    for pid in filter(str.isdigit, os.listdir("/proc")):      # the solver (cwd in DIR/case) stopped too
+        try:
+            if os.readlink(f"/proc/{pid}/cwd").startswith(str(out)):
+                left.append(pid)
+        except OSError:
+            pass
+    assert not left, left
