@@ -67,6 +67,10 @@ def cmd_check(args):
           f"{n_particles} particles | memory about {sizes.gib(need)} | force range {r:.4g} cm | "
           f"Re (thesis formula) = {reynolds_thesis(case):.4g} | Re_p = rho U_max 2R / mu = "
           f"{reynolds_particle(case):.4g}")
+    from .guards import MAX_PARTICLE_REYNOLDS
+    if reynolds_particle(case) > 10 * MAX_PARTICLE_REYNOLDS:
+        print(f"{case['name']}: warning: the clear-channel Re_p estimate {reynolds_particle(case):.3g} is far above "
+              f"the {MAX_PARTICLE_REYNOLDS:g} the run allows (dlm/guards.py); the run will stop early")
     return 0
 
 
