@@ -105,7 +105,7 @@ rule walls:
 
 rule index:
     input:
-        figures=all_figures() + ENS_FIGURES,
+        figures=all_figures() + ENS_FIGURES + all_compare_figures() + ([f"{RES}/compare/bands.png"] if COMPARE else []),
         summary=f"{RES}/summary.csv",
         claims=f"{RES}/claims.csv",
         walls=walls_tables(),
