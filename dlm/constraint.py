@@ -207,6 +207,52 @@ def list_memory(Lam, lo, n, walls, ml_ijk, ml_val, ml_start):
 
 
 @njit(cache=True, parallel=True)
+def shift_memory(Lam, lo, D, tmp):
+    """Moves each particle's multiplier box with the particle: box p, component c, becomes the
+    trilinear interpolation of itself at the points shifted by -D[p] (D in cells), i.e. the
+    multipliers keep their place relative to the particle's centre.  Integer parts shift lo,
+    the fraction f interpolates: new[b] = sum_e w_e old[b - e], e in {0, 1}^3, w = f or 1 - f.
+    Trilinear weights are non-negative and sum to one: the total (the force) is kept, up to the
+    box's zero rim."""
+    B = Lam.shape[2]
+    for p in prange(Lam.shape[0]):
+        m = np.empty(3, dtype=np.int64)
+        f = np.empty(3)
+        for a in range(3):
+            m[a] = int(math.floor(D[p, a]))
+            f[a] = D[p, a] - m[a]
+        for c in range(3):
+            for a in range(3):
+                lo[p, c, a] += m[a]
+            if f[0] == 0.0 and f[1] == 0.0 and f[2] == 0.0:
+                continue
+            for bi in range(B):
+                for bj in range(B):
+                    for bk in range(B):
+                        s = 0.0
+                        for ei in range(2):
+                            oi = bi - ei
+                            if oi < 0:
+                                continue
+                            wi = f[0] if ei else 1.0 - f[0]
+                            for ej in range(2):
+                                oj = bj - ej
+                                if oj < 0:
+                                    continue
+                                wj = wi * (f[1] if ej else 1.0 - f[1])
+                                for ek in range(2):
+                                    ok = bk - ek
+                                    if ok < 0:
+                                        continue
+                                    s += wj * (f[2] if ek else 1.0 - f[2]) * Lam[p, c, oi, oj, ok]
+                        tmp[p, bi, bj, bk] = s
+            for bi in range(B):
+                for bj in range(B):
+                    for bk in range(B):
+                        Lam[p, c, bi, bj, bk] = tmp[p, bi, bj, bk]
+
+
+@njit(cache=True, parallel=True)
 def impose_rigid_motion(u, X, R, U, W, w, h, n, walls, Lam, lo, dt, memory, ml_ijk, ml_val, ml_start):
     """u <- (1 - phi) u + phi (U + W x r) in every footprint (particles in turn, so overlapping
     footprints see each other's update).  With ``memory``, each particle's multiplier box is moved
@@ -316,7 +362,7 @@ class RigidBodyConstraint:
     a steady state satisfies the rigid constraint exactly, whatever dt.
     """
 
-    def __init__(self, grid, radii, width_h, memory=True, offset_h=0.0):
+    def __init__(self, grid, radii, width_h, memory=True, offset_h=0.0, memory_frame="body"):
         self.grid = grid
         self.R = np.ascontiguousarray(radii, dtype=float)
         # footprint radius: the sphere's, moved out by offset_h cells (hydrodynamic radius)
@@ -325,6 +371,11 @@ class RigidBodyConstraint:
         self.n = np.array(grid.n, dtype=np.int64)
         self.walls = np.array(grid.walls)
         self.memory = bool(memory)
+        # 'body': the stored multipliers move with the particle (shift_memory) before they are
+        # applied; 'grid': they stay at their grid points (frame-dependent, docs/scheme.md)
+        if memory_frame not in ("body", "grid"):
+            raise ValueError(f"memory_frame = {memory_frame!r}: expected 'body' or 'grid'")
+        self.memory_frame = memory_frame
         N = len(self.R)
         self.A = np.zeros((N, 6, 6))
         self.b = np.zeros((N, 6))
@@ -340,6 +391,7 @@ class RigidBodyConstraint:
         self._ml_ijk = np.zeros((3, N * B ** 3, 3), dtype=np.int64)
         self._ml_val = np.zeros((3, N * B ** 3))
         self._ml_start = np.zeros((3, N + 1), dtype=np.int64)
+        self._shift_tmp = np.zeros((N, B, B, B)) if memory_frame == "body" else np.zeros((N, 1, 1, 1))
 
     def set_memory(self, Lam, lo):
         """Restore the multipliers (checkpoint) and rebuild their list."""
@@ -348,9 +400,17 @@ class RigidBodyConstraint:
         if len(self.R):
             list_memory(self.Lam, self.lo, self.n, self.walls, self._ml_ijk, self._ml_val, self._ml_start)
 
-    def apply_memory(self, u, dt):
-        """Body force of the stored multipliers (step 1 of the next cycle)."""
+    def apply_memory(self, u, dt, U=None):
+        """Body force of the stored multipliers (step 1 of the next cycle).  With the 'body'
+        frame and the particles' velocities U, the multipliers are first carried along by the
+        displacement dt U expected before the next constraint step (exact for prescribed motion)."""
         if self.memory and len(self.R):
+            if self.memory_frame == "body" and U is not None:
+                D = np.ascontiguousarray(U, dtype=float) * (dt / self.grid.h)
+                if np.any(D != 0.0):
+                    shift_memory(self.Lam, self.lo, D, self._shift_tmp)
+                    list_memory(self.Lam, self.lo, self.n, self.walls, self._ml_ijk, self._ml_val,
+                                self._ml_start)
             apply_memory_force(u, self._ml_ijk, self._ml_val, self._ml_start, dt, self.n)
 
     def apply(self, u, X, U_pred, W_pred, rho_p, rho_l, free, U_set, dt):

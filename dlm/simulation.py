@@ -42,6 +42,7 @@ from .events import Forcing
 from .fastsolve import HelmholtzSolver, PoissonSolver
 from .geometry import indicator_field, sphere_volume
 from .grid import Grid
+from .timescheme import make_scheme
 
 SUBSTEPS = ("advection", "viscous", "projection", "predictor", "constraint", "positions")
 
@@ -75,6 +76,7 @@ class Simulation:
         self.forcing = Forcing(case)
         self.helmholtz = [HelmholtzSolver(g, c, self.workers) for c in range(3)]
         self.poisson = PoissonSolver(g, self.workers)
+        self.scheme = make_scheme(case["dlm"]["time_scheme"])
         # fluid state and work arrays
         self.u = g.zeros_velocity()
         self.p = g.zeros()
@@ -103,7 +105,8 @@ class Simulation:
         self.hertz = isinstance(self.collisions, HertzContact)
         self.constraint = RigidBodyConstraint(g, self.R, case["dlm"]["indicator_width_h"],
                                               memory=case["dlm"]["multiplier_memory"],
-                                              offset_h=case["dlm"]["footprint_offset_h"])
+                                              offset_h=case["dlm"]["footprint_offset_h"],
+                                              memory_frame=case["dlm"]["multiplier_memory_frame"])
         self.t = 0.0
         self.step_count = 0
         self.timers = dict.fromkeys(SUBSTEPS, 0.0)
@@ -150,7 +153,8 @@ class Simulation:
                                  body, self._u_next, self._adv_chunks)
         self.u, self._u_next = self._u_next, self.u
         u = self.u
-        self.constraint.apply_memory(u, dt)
+        self.constraint.apply_memory(u, dt, self.U)
+        self.scheme.predict_pressure(u, self.p, self.walls, g.h, dt, self.rho_l)
         self.N_adv, self.N_old = self.N_old, self.N_adv
         self.have_old, self.dt_old = True, dt
         t1 = tm()
@@ -161,10 +165,8 @@ class Simulation:
         t2 = tm()
         # 3. projection: L phi = div u*, u -= grad phi, p = rho phi / dt (phi left in the solver's
         # own array; p written by the gradient pass)
-        ops.divergence(u, self.walls, g.h, self.div)
-        phi = self.poisson.solve_destroying(self.div)
-        self.fluid_umax = ops.subtract_gradient(u, phi, self.walls, g.h, 1.0, self.p,
-                                                self.rho_l / dt)
+        self.fluid_umax = self.scheme.project(u, self.p, self.div, self.poisson, self.walls, g.h,
+                                              dt, self.rho_l, f.viscosity)
         if measure_div:
             ops.divergence(u, self.walls, g.h, self.div)
             self.last_max_div = float(ops.max_abs(self.div))
