@@ -50,7 +50,7 @@ def make_case(extra=(), **kw):
 
 
 def array_K(c, N, dt, V=0.0, centre=(0.5, 0.5, 0.5), extra=(), tol=2e-5, max_steps=4000,
-            threads=2):
+            threads=1):
     """(K, steps): drag coefficient of a simple cubic array, sphere fixed (V = 0) or moving at
     (0, 0, V) with the fluid started at V (so only the relative flow spins up)."""
     a = (3 * c / (4 * np.pi)) ** (1 / 3)
@@ -93,7 +93,7 @@ def stokes_only():
     S.ops.advect_update_planes = staticmethod(no_advection)
 
 
-def wall_flux(N, dt, extra=(), tol=1e-6, max_steps=6000, threads=2):
+def wall_flux(N, dt, extra=(), tol=1e-6, max_steps=6000, threads=1):
     """Steady flux of a channel (walls at x = 0, 1; periodic y, z with period 1) past a fixed sphere
     (R = 0.2 at the centre), mu = rho = 1, G = 1 along z; (flux, steps)."""
     kw = dict(domain__size_cm=[1.0, 1.0, 1.0], domain__boundaries=["wall", "periodic", "periodic"],
@@ -158,7 +158,7 @@ def cmd_position(args):
             for r in range(args.random):
                 offs[f"rand{r}"] = tuple(rng.random(3))
             Ks = []
-            print(f"position probe c = {args.c} N = {N} d/h = {2 * a * N:.1f} dt = {args.dt}, options {args.set}")
+            print(f"position probe c = {c} N = {N} d/h = {2 * a * N:.1f} dt = {args.dt}, options {args.set}")
             for name, o in offs.items():
                 centre = tuple(base + np.array(o) * h)
                 K, s, _ = array_K(c, N, args.dt, centre=centre, extra=args.set)
@@ -170,7 +170,7 @@ def cmd_position(args):
                   f"{ZICK_HOMSY[c]}), spread (max-min)/mean {100 * np.ptp(Ks) / Ks.mean():.2f} %")
 
 
-def settle_run(dt, t_end, N=32, extra=(), threads=2):
+def settle_run(dt, t_end, N=32, extra=(), threads=1):
     """A free sphere (rho_p 2, R = 0.15 in a unit periodic box, mu 0.1, gravity 100 along -z) from rest:
     its velocity at t_end."""
     kw = dict(domain__size_cm=[1.0, 1.0, 1.0], domain__boundaries=["periodic"] * 3,

@@ -207,11 +207,11 @@ def list_memory(Lam, lo, n, walls, ml_ijk, ml_val, ml_start):
 
 
 @njit(cache=True, parallel=True)
-def shift_memory(Lam, lo, D, tmp):
+def shift_memory(Lam, D, tmp):
     """Moves each particle's multiplier box with the particle: box p, component c, becomes the
     trilinear interpolation of itself at the points shifted by -D[p] (D in cells), i.e. the
-    multipliers keep their place relative to the particle's centre.  Integer parts shift lo,
-    the fraction f interpolates: new[b] = sum_e w_e old[b - e], e in {0, 1}^3, w = f or 1 - f.
+    multipliers keep their place relative to the particle's centre.  The integer parts of D shift
+    the box origin lo (done by the caller), the fraction f interpolates: new[b] = sum_e w_e old[b - e], e in {0, 1}^3, w = f or 1 - f.
     Trilinear weights are non-negative and sum to one: the total (the force) is kept, up to the
     box's zero rim."""
     B = Lam.shape[2]
@@ -222,8 +222,6 @@ def shift_memory(Lam, lo, D, tmp):
             m[a] = int(math.floor(D[p, a]))
             f[a] = D[p, a] - m[a]
         for c in range(3):
-            for a in range(3):
-                lo[p, c, a] += m[a]
             if f[0] == 0.0 and f[1] == 0.0 and f[2] == 0.0:
                 continue
             for bi in range(B):
@@ -253,15 +251,18 @@ def shift_memory(Lam, lo, D, tmp):
 
 
 @njit(cache=True, parallel=True)
-def impose_rigid_motion(u, X, R, U, W, w, h, n, walls, Lam, lo, dt, memory, ml_ijk, ml_val, ml_start):
+def impose_rigid_motion(u, X, R, U, W, w, h, n, walls, Lam, Inc, lo, dt, memory, ml_ijk, ml_val, ml_start):
     """u <- (1 - phi) u + phi (U + W x r) in every footprint (particles in turn, so overlapping
     footprints see each other's update).  With ``memory``, each particle's multiplier box is moved
     to its new footprint, cleared outside it, and incremented by this step's correction / dt; its
-    nonzero entries are listed for the next step (list_memory's format).
+    nonzero entries are listed for the next step (list_memory's format).  Inc, the increment of
+    the stored multipliers over this step (Inc <- Inc + correction / dt, Inc holding beta times
+    the last increment on entry: RigidBodyConstraint.apply_memory), moves with Lam.
     Parallel over the three components (each writes only its own arrays)."""
     B = Lam.shape[2]
     for c in prange(3):
         buf = np.zeros((B, B, B))
+        binc = np.zeros((B, B, B))
         e = 0
         for p in range(X.shape[0]):
             ml_start[c, p] = e
@@ -274,6 +275,7 @@ def impose_rigid_motion(u, X, R, U, W, w, h, n, walls, Lam, lo, dt, memory, ml_i
             lo2, hi2 = index_range(X[p, 2], reach, h, o2)
             s0, s1, s2 = lo0 - lo[p, c, 0], lo1 - lo[p, c, 1], lo2 - lo[p, c, 2]
             buf[:] = 0.0
+            binc[:] = 0.0
             for bi in range(min(B, hi0 - lo0 + 1)):
                 i = lo0 + bi
                 rx = (i + o0) * h - X[p, 0]
@@ -303,17 +305,21 @@ def impose_rigid_motion(u, X, R, U, W, w, h, n, walls, Lam, lo, dt, memory, ml_i
                         u[c, ii, jj, kk] += delta
                         if memory:
                             old = 0.0
+                            oldinc = 0.0
                             oi, oj, ok = bi + s0, bj + s1, bk + s2
                             if 0 <= oi < B and 0 <= oj < B and 0 <= ok < B:
                                 old = Lam[p, c, oi, oj, ok]
+                                oldinc = Inc[p, c, oi, oj, ok]
                             lam = old + delta / dt
                             buf[bi, bj, bk] = lam
+                            binc[bi, bj, bk] = oldinc + delta / dt
                             if lam != 0.0:
                                 ml_ijk[c, e, 0], ml_ijk[c, e, 1], ml_ijk[c, e, 2] = i, j, k
                                 ml_val[c, e] = lam
                                 e += 1
             if memory:
                 Lam[p, c] = buf
+                Inc[p, c] = binc
                 lo[p, c, 0], lo[p, c, 1], lo[p, c, 2] = lo0, lo1, lo2
         ml_start[c, X.shape[0]] = e
     return u
@@ -362,7 +368,8 @@ class RigidBodyConstraint:
     a steady state satisfies the rigid constraint exactly, whatever dt.
     """
 
-    def __init__(self, grid, radii, width_h, memory=True, offset_h=0.0, memory_frame="body"):
+    def __init__(self, grid, radii, width_h, memory=True, offset_h=0.0, memory_frame="body",
+                 extrapolate=True):
         self.grid = grid
         self.R = np.ascontiguousarray(radii, dtype=float)
         # footprint radius: the sphere's, moved out by offset_h cells (hydrodynamic radius)
@@ -376,6 +383,12 @@ class RigidBodyConstraint:
         if memory_frame not in ("body", "grid"):
             raise ValueError(f"memory_frame = {memory_frame!r}: expected 'body' or 'grid'")
         self.memory_frame = memory_frame
+        # extrapolate (per particle, or one flag for all): apply Lam + (Lam - Lam_prev), the
+        # multipliers extrapolated linearly in time (docs/scheme.md: removes the lag of a steadily
+        # changing multiplier; stable for prescribed motion, unstable for a light free sphere
+        # bouncing on a wall)
+        self.beta = np.broadcast_to(np.asarray(extrapolate, dtype=float), (len(self.R),)).copy()
+        self._beta5 = self.beta[:, None, None, None, None]
         N = len(self.R)
         self.A = np.zeros((N, 6, 6))
         self.b = np.zeros((N, 6))
@@ -387,16 +400,18 @@ class RigidBodyConstraint:
         B = int(math.ceil(2 * reach / grid.h)) + 3
         self.Lam = np.zeros((N, 3, B, B, B))
         self.lo = np.zeros((N, 3, 3), dtype=np.int64)
+        self.Inc = np.zeros((N, 3, B, B, B))        # increment of Lam over the last step
         # the nonzero entries of Lam per component: unwrapped point, value, first entry per particle
         self._ml_ijk = np.zeros((3, N * B ** 3, 3), dtype=np.int64)
         self._ml_val = np.zeros((3, N * B ** 3))
         self._ml_start = np.zeros((3, N + 1), dtype=np.int64)
         self._shift_tmp = np.zeros((N, B, B, B)) if memory_frame == "body" else np.zeros((N, 1, 1, 1))
 
-    def set_memory(self, Lam, lo):
+    def set_memory(self, Lam, lo, Inc=None):
         """Restore the multipliers (checkpoint) and rebuild their list."""
         self.Lam[...] = Lam
         self.lo[...] = lo
+        self.Inc[...] = 0.0 if Inc is None else Inc
         if len(self.R):
             list_memory(self.Lam, self.lo, self.n, self.walls, self._ml_ijk, self._ml_val, self._ml_start)
 
@@ -405,12 +420,23 @@ class RigidBodyConstraint:
         frame and the particles' velocities U, the multipliers are first carried along by the
         displacement dt U expected before the next constraint step (exact for prescribed motion)."""
         if self.memory and len(self.R):
+            changed = False
             if self.memory_frame == "body" and U is not None:
                 D = np.ascontiguousarray(U, dtype=float) * (dt / self.grid.h)
                 if np.any(D != 0.0):
-                    shift_memory(self.Lam, self.lo, D, self._shift_tmp)
-                    list_memory(self.Lam, self.lo, self.n, self.walls, self._ml_ijk, self._ml_val,
-                                self._ml_start)
+                    shift_memory(self.Lam, D, self._shift_tmp)
+                    if self.beta.any():
+                        shift_memory(self.Inc, D, self._shift_tmp)
+                    self.lo += np.floor(D).astype(np.int64)[:, None, :]
+                    changed = True
+            if self.beta.any():
+                # applied: Lam + beta Inc; impose_rigid_motion adds this step's correction to both
+                self.Inc *= self._beta5
+                self.Lam += self.Inc
+                changed = True
+            if changed:
+                list_memory(self.Lam, self.lo, self.n, self.walls, self._ml_ijk, self._ml_val,
+                            self._ml_start)
             apply_memory_force(u, self._ml_ijk, self._ml_val, self._ml_start, dt, self.n)
 
     def apply(self, u, X, U_pred, W_pred, rho_p, rho_l, free, U_set, dt):
@@ -440,6 +466,6 @@ class RigidBodyConstraint:
         if self.memory:
             impulse -= dt * self.FT[:, :3]
         impose_rigid_motion(u, X, self.Rf, U, W, self.w, self.grid.h, self.n, self.walls,
-                            self.Lam, self.lo, dt, self.memory, self._ml_ijk, self._ml_val,
+                            self.Lam, self.Inc, self.lo, dt, self.memory, self._ml_ijk, self._ml_val,
                             self._ml_start)
         return U, W, impulse

@@ -106,12 +106,18 @@ class Simulation:
         self.constraint = RigidBodyConstraint(g, self.R, case["dlm"]["indicator_width_h"],
                                               memory=case["dlm"]["multiplier_memory"],
                                               offset_h=case["dlm"]["footprint_offset_h"],
-                                              memory_frame=case["dlm"]["multiplier_memory_frame"])
+                                              memory_frame=case["dlm"]["multiplier_memory_frame"],
+                                              extrapolate=self._extrapolated(case))
         self.t = 0.0
         self.step_count = 0
         self.timers = dict.fromkeys(SUBSTEPS, 0.0)
         self.last_max_div = 0.0
         self.fluid_umax = 0.0
+
+    def _extrapolated(self, case):
+        """Per particle: are its multipliers extrapolated in time (dlm.multiplier_memory_extrapolation)."""
+        mode = case["dlm"]["multiplier_memory_extrapolation"]
+        return np.full(len(self.free), mode == "all") | ((mode == "prescribed") & ~self.free)
 
     # ------------------------------------------------------------------------------------------
     def particle_masses(self):
@@ -240,7 +246,8 @@ class Simulation:
         return {"u": self.u, "p": self.p, "N_old": self.N_old, "have_old": self.have_old,
                 "dt_old": self.dt_old, "X": self.X, "U": self.U, "W": self.W, "t": self.t,
                 "step": self.step_count, "forcing": self.forcing.state(), "fluid_umax": self.fluid_umax,
-                "timers": dict(self.timers), "Lam": self.constraint.Lam, "lo": self.constraint.lo}
+                "timers": dict(self.timers), "Lam": self.constraint.Lam, "lo": self.constraint.lo,
+                "LamInc": self.constraint.Inc}
 
     def restore(self, s):
         self.u[...] = s["u"]
@@ -255,4 +262,4 @@ class Simulation:
         self.fluid_umax = float(s["fluid_umax"]) if "fluid_umax" in s else float(ops.max_abs(self.u))
         self.forcing.restore(s["forcing"])
         self.timers.update(s["timers"])
-        self.constraint.set_memory(s["Lam"], s["lo"])
+        self.constraint.set_memory(s["Lam"], s["lo"], s.get("LamInc"))

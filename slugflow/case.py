@@ -122,9 +122,12 @@ SCHEMA = {
                                 doc="footprint radius = R + offset x h (dlm/geometry.py)"),
         "multiplier_memory": F("bool", default=True,
                                doc="apply the last constraint multiplier as a body force (dlm/constraint.py)"),
-        "time_scheme": F("str", default="thesis", choices=("thesis", "incremental", "rotational"),
+        "time_scheme": F("str", default="incremental", choices=("thesis", "incremental", "rotational"),
                          doc="pressure projection: thesis (non-incremental), incremental or "
                              "rotational pressure correction (dlm/timescheme.py, docs/scheme.md)"),
+        "multiplier_memory_extrapolation": F("str", default="prescribed", choices=("none", "prescribed", "all"),
+                                             doc="multipliers extrapolated linearly in time for no, "
+                                                 "fixed/prescribed, or all particles (docs/scheme.md)"),
         "multiplier_memory_frame": F("str", default="body", choices=("body", "grid"),
                                      doc="body: the stored multipliers move with the particle; grid: "
                                          "they stay at their grid points (frame-dependent; docs/scheme.md)"),
