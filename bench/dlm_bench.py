@@ -41,8 +41,10 @@ def main():
     ap.add_argument("--warmup", type=int, default=30)
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--h", type=float, default=0.025)
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="case override, e.g. dlm.time_scheme=thesis (repeatable)")
     args = ap.parse_args()
-    case = load_case(ROOT / "cases" / "A.yaml", [f"dlm.h_cm={args.h}"])
+    case = load_case(ROOT / "cases" / "A.yaml", [f"dlm.h_cm={args.h}"] + args.set)
     sim = Simulation(case, threads=args.threads)
     print(f"grid {sim.grid.n} ({sim.grid.ncells} cells), {len(sim.X)} spheres, threads {args.threads}")
     for _ in range(args.warmup):                          # JIT, caches, flow starts

@@ -24,3 +24,47 @@ def test_incremental_projection_steady_state_does_not_depend_on_dt():
     assert abs(q["incremental", 8.0] / q["incremental", 0.5] - 1) < 1e-4, q
     # the old scheme's splitting error is what the test removes: it must be visible here
     assert abs(q["thesis", 8.0] / q["thesis", 0.5] - 1) > 3e-3, q
+
+
+@pytest.mark.slow
+def test_moving_array_feels_the_fixed_array_drag():
+    """Galilean invariance: a simple cubic array (c = 0.064, d/h = 8) moved at V along the driving
+    gradient must have the fixed array's K (from the relative superficial velocity).  Measured with
+    the multipliers carried with the body and extrapolated in time (defaults): -0.67 / -1.66 % at
+    nu dt/h^2 = 1 and -3.9 / -6.9 % at nu dt/h^2 = 10 for V dt/h = 0.05 / 0.15; with the
+    multipliers held on the grid (the former scheme) -3.9 / -7.1 and -17.6 / -31.3 %.  The
+    issue's target (0.3 %) is not reached; the tolerances guard the measured level."""
+    N = 16
+    h = 1.0 / N
+    for nudt, tol in ((1.0, 0.025), (10.0, 0.08)):
+        dt = nudt * h * h
+        K0 = array_K(0.064, N, dt)[0]
+        for cfl in (0.05, 0.15):
+            K1 = array_K(0.064, N, dt, V=-cfl * h / dt)[0]
+            assert abs(K1 / K0 - 1) < tol, (nudt, cfl, K0, K1)
+
+
+def test_resume_with_extrapolated_multipliers_is_bit_identical(tmp_path):
+    """The increment of the multipliers is part of the state: a run restored from a checkpoint
+    written mid-way (moving sphere, extrapolation active) continues bit for bit."""
+    from accuracy_probe import make_case
+    from dlm.output import load_checkpoint, save_checkpoint
+    from dlm.simulation import Simulation
+
+    case = make_case(domain__size_cm=[1.0, 1.0, 1.0], domain__boundaries=["wall", "periodic", "periodic"],
+                     forcing__mean_pressure_gradient_dyn_cm3=[0, 0, -1.0], forcing__gravity_cm_s2=[0, 0, 0],
+                     particles__radius_cm=0.2, particles__motion="prescribed",
+                     particles__prescribed_velocity_cm_s=[0.0, 0.3, -0.5],
+                     particles__arrangement={"type": "list", "positions_cm": [[0.5, 0.5, 0.5]]},
+                     dlm__h_cm=1.0 / 16, dlm__cfl=100.0)
+    a = Simulation(case, threads=1)
+    for _ in range(10):
+        a.step(4e-3)
+    save_checkpoint(tmp_path / "c.npz", {"sim": a.state()})
+    assert np.any(a.constraint.Inc != 0)
+    b = Simulation(case, threads=1)
+    b.restore(load_checkpoint(tmp_path / "c.npz")["sim"])
+    for _ in range(10):
+        a.step(4e-3)
+        b.step(4e-3)
+    assert np.array_equal(a.u, b.u) and np.array_equal(a.X, b.X) and np.array_equal(a.p, b.p)
