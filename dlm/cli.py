@@ -11,15 +11,12 @@ from slugflow.case import CaseError, load_case, reynolds_particle, reynolds_thes
 def _load(path, overrides):
     """Case + grid checks that need the solver (h divides the box); raises CaseError."""
     case = load_case(path, overrides)
-    from .grid import Grid
+    from .fluid.grid import Grid
     try:
         grid = Grid.from_case(case)
     except ValueError as exc:
         raise CaseError(f"{Path(path).name}: {exc}")
     col = case["dlm"]["collision"]
-    if col["model"] == "hertz" and col["position_update"] == "thesis":
-        raise CaseError(f"{Path(path).name}: key 'dlm.collision.position_update' = 'thesis': eq. 31 "
-                        "belongs to the thesis repulsion; use trapezoid with model hertz")
     r = col["range_h"] * grid.h
     if case["particles"]["motion"] == "free" and case["particles"]["density_g_cm3"] <= \
             case["fluid"]["density_g_cm3"] and case["dlm"]["collision"]["model"] != "none":

@@ -17,7 +17,7 @@ projection methods):
 """
 from __future__ import annotations
 
-from . import operators as ops
+from .fluid import operators as ops
 
 SCHEMES = {}
 

@@ -48,7 +48,7 @@ def test_resume_with_extrapolated_multipliers_is_bit_identical(tmp_path):
     """The increment of the multipliers is part of the state: a run restored from a checkpoint
     written mid-way (moving sphere, extrapolation active) continues bit for bit."""
     from accuracy_probe import make_case
-    from dlm.output import load_checkpoint, save_checkpoint
+    from dlm.io.checkpoint import load_checkpoint, save_checkpoint
     from dlm.simulation import Simulation
 
     case = make_case(domain__size_cm=[1.0, 1.0, 1.0], domain__boundaries=["wall", "periodic", "periodic"],
