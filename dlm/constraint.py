@@ -92,8 +92,8 @@ def footprint_moments(u, X, R, w, h, n, walls, rho_l, A, b, Vh, memory, ml_ijk, 
             b[p, q] = 0.0
             for s in range(6):
                 A[p, q, s] = 0.0
-        reach = R[p]
         for c in range(3):
+            reach = R[p, c]
             o0 = 0.0 if c == 0 else 0.5
             o1 = 0.0 if c == 1 else 0.5
             o2 = 0.0 if c == 2 else 0.5
@@ -115,14 +115,14 @@ def footprint_moments(u, X, R, w, h, n, walls, rho_l, A, b, Vh, memory, ml_ijk, 
                         continue
                     ry = (j + o1) * h - X[p, 1]
                     r2 = rx * rx + ry * ry
-                    if math.sqrt(r2) >= R[p]:         # the whole row is outside: phi = 0
+                    if math.sqrt(r2) >= reach:         # the whole row is outside: phi = 0
                         continue
-                    klo, khi = _k_window(r2, R[p], X[p, 2], h, o2, lo2, hi2)
+                    klo, khi = _k_window(r2, reach, X[p, 2], h, o2, lo2, hi2)
                     for k in range(klo, khi + 1):
                         if walls[2] and (k < 0 or k >= n[2] or (c == 2 and k == 0)):
                             continue
                         rz = (k + o2) * h - X[p, 2]
-                        phi = smoothed_indicator(R[p] - math.sqrt(r2 + rz * rz), w)
+                        phi = smoothed_indicator(reach - math.sqrt(r2 + rz * rz), w)
                         if phi == 0.0:
                             continue
                         if c == 0:
@@ -207,6 +207,38 @@ def list_memory(Lam, lo, n, walls, ml_ijk, ml_val, ml_start):
 
 
 @njit(cache=True, parallel=True)
+def volume_radii(X, R_target, h, walls_unused, out):
+    """out[p, c]: the radius of a sharp footprint of component c's points around X[p] that holds
+    as many points as a sphere of radius R_target[p] holds cells (round(4/3 pi R^3 / h^3)):
+    halfway between the k-th and (k+1)-th nearest point.  The footprint's volume is then the same
+    wherever the centre sits relative to the cells (docs/scheme.md)."""
+    for p in prange(X.shape[0]):
+        Rt = R_target[p]
+        k = int(round(4.0 / 3.0 * math.pi * Rt ** 3 / h ** 3))
+        m = int(math.ceil(Rt / h)) + 2
+        for c in range(3):
+            o0 = 0.0 if c == 0 else 0.5
+            o1 = 0.0 if c == 1 else 0.5
+            o2 = 0.0 if c == 2 else 0.5
+            i0 = int(math.floor(X[p, 0] / h - o0))
+            j0 = int(math.floor(X[p, 1] / h - o1))
+            k0 = int(math.floor(X[p, 2] / h - o2))
+            d = np.empty((2 * m + 2) ** 3)
+            e = 0
+            for i in range(i0 - m, i0 + m + 2):
+                dx = (i + o0) * h - X[p, 0]
+                for j in range(j0 - m, j0 + m + 2):
+                    dy = (j + o1) * h - X[p, 1]
+                    for kk in range(k0 - m, k0 + m + 2):
+                        dz = (kk + o2) * h - X[p, 2]
+                        d[e] = math.sqrt(dx * dx + dy * dy + dz * dz)
+                        e += 1
+            d = np.sort(d[:e])
+            out[p, c] = 0.5 * (d[k - 1] + d[k]) if k >= 1 else 0.5 * d[0]
+    return out
+
+
+@njit(cache=True, parallel=True)
 def shift_memory(Lam, D, tmp):
     """Moves each particle's multiplier box with the particle: box p, component c, becomes the
     trilinear interpolation of itself at the points shifted by -D[p] (D in cells), i.e. the
@@ -266,7 +298,7 @@ def impose_rigid_motion(u, X, R, U, W, w, h, n, walls, Lam, Inc, lo, dt, memory,
         e = 0
         for p in range(X.shape[0]):
             ml_start[c, p] = e
-            reach = R[p]
+            reach = R[p, c]
             o0 = 0.0 if c == 0 else 0.5
             o1 = 0.0 if c == 1 else 0.5
             o2 = 0.0 if c == 2 else 0.5
@@ -283,15 +315,15 @@ def impose_rigid_motion(u, X, R, U, W, w, h, n, walls, Lam, Inc, lo, dt, memory,
                     j = lo1 + bj
                     ry = (j + o1) * h - X[p, 1]
                     q2 = rx * rx + ry * ry
-                    if math.sqrt(q2) >= R[p]:         # the whole row is outside: phi = 0
+                    if math.sqrt(q2) >= reach:         # the whole row is outside: phi = 0
                         continue
-                    klo, khi = _k_window(q2, R[p], X[p, 2], h, o2, lo2, lo2 + min(B, hi2 - lo2 + 1) - 1)
+                    klo, khi = _k_window(q2, reach, X[p, 2], h, o2, lo2, lo2 + min(B, hi2 - lo2 + 1) - 1)
                     for bk in range(klo - lo2, khi - lo2 + 1):
                         k = lo2 + bk
                         if not _point_ok(i, j, k, c, n, walls):
                             continue
                         rz = (k + o2) * h - X[p, 2]
-                        phi = smoothed_indicator(R[p] - math.sqrt(q2 + rz * rz), w)
+                        phi = smoothed_indicator(reach - math.sqrt(q2 + rz * rz), w)
                         if phi == 0.0:
                             continue
                         if c == 0:
@@ -369,11 +401,17 @@ class RigidBodyConstraint:
     """
 
     def __init__(self, grid, radii, width_h, memory=True, offset_h=0.0, memory_frame="body",
-                 extrapolate=True):
+                 extrapolate=True, footprint="radius"):
         self.grid = grid
         self.R = np.ascontiguousarray(radii, dtype=float)
         # footprint radius: the sphere's, moved out by offset_h cells (hydrodynamic radius)
         self.Rf = self.R + float(offset_h) * grid.h
+        # per particle and component: the radius of the footprint the kernels use; 'volume': set
+        # at each step so that the footprint holds the point count of a sphere of radius Rf
+        if footprint not in ("radius", "volume"):
+            raise ValueError(f"footprint = {footprint!r}: expected 'radius' or 'volume'")
+        self.footprint = footprint
+        self.Rc = np.repeat(self.Rf[:, None], 3, axis=1)
         self.w = float(width_h) * grid.h
         self.n = np.array(grid.n, dtype=np.int64)
         self.walls = np.array(grid.walls)
@@ -397,6 +435,8 @@ class RigidBodyConstraint:
         self.V = sphere_volume(self.R)
         self.I_per_rho = sphere_inertia_per_density(self.R)
         reach = self.Rf.max() if N else 0.0
+        if footprint == "volume":
+            reach += grid.h               # the count-matched radius differs from Rf by < h
         B = int(math.ceil(2 * reach / grid.h)) + 3
         self.Lam = np.zeros((N, 3, B, B, B))
         self.lo = np.zeros((N, 3, 3), dtype=np.int64)
@@ -449,7 +489,9 @@ class RigidBodyConstraint:
         X = np.ascontiguousarray(X)
         # footprint sums and (memory) what the stored multipliers gave the fluid this step, FT,
         # charged to the particles
-        footprint_moments(u, X, self.Rf, self.w, self.grid.h, self.n, self.walls, rho_l,
+        if self.footprint == "volume":
+            volume_radii(X, self.Rf, self.grid.h, self.walls, self.Rc)
+        footprint_moments(u, X, self.Rc, self.w, self.grid.h, self.n, self.walls, rho_l,
                           self.A, self.b, self.Vh, self.memory, self._ml_ijk, self._ml_val,
                           self._ml_start, self.FT)
         m_e = (rho_p - rho_l) * self.V
@@ -465,7 +507,7 @@ class RigidBodyConstraint:
         impulse = self.b[:, :3] - np.einsum("pqs,ps->pq", self.A[:, :3, :], x)
         if self.memory:
             impulse -= dt * self.FT[:, :3]
-        impose_rigid_motion(u, X, self.Rf, U, W, self.w, self.grid.h, self.n, self.walls,
+        impose_rigid_motion(u, X, self.Rc, U, W, self.w, self.grid.h, self.n, self.walls,
                             self.Lam, self.Inc, self.lo, dt, self.memory, self._ml_ijk, self._ml_val,
                             self._ml_start)
         return U, W, impulse

@@ -119,7 +119,8 @@ class Simulation:
                                               memory=case["dlm"]["multiplier_memory"],
                                               offset_h=case["dlm"]["footprint_offset_h"],
                                               memory_frame=case["dlm"]["multiplier_memory_frame"],
-                                              extrapolate=self._extrapolated(case))
+                                              extrapolate=self._extrapolated(case),
+                                              footprint=case["dlm"]["footprint"])
         self.t = 0.0
         self.step_count = 0
         self.timers = dict.fromkeys(SUBSTEPS, 0.0)

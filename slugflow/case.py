@@ -125,6 +125,9 @@ SCHEMA = {
         "time_scheme": F("str", default="incremental", choices=("thesis", "incremental", "rotational"),
                          doc="pressure projection: thesis (non-incremental), incremental or "
                              "rotational pressure correction (dlm/timescheme.py, docs/scheme.md)"),
+        "footprint": F("str", default="radius", choices=("radius", "volume"),
+                       doc="sharp footprint: the points within R + offset (radius), or as many points "
+                           "as that sphere holds cells, nearest first (volume; docs/scheme.md)"),
         "multiplier_memory_extrapolation": F("str", default="prescribed", choices=("none", "prescribed", "all"),
                                              doc="multipliers extrapolated linearly in time for no, "
                                                  "fixed/prescribed, or all particles (docs/scheme.md)"),

@@ -68,3 +68,17 @@ def test_resume_with_extrapolated_multipliers_is_bit_identical(tmp_path):
         a.step(4e-3)
         b.step(4e-3)
     assert np.array_equal(a.u, b.u) and np.array_equal(a.X, b.X) and np.array_equal(a.p, b.p)
+
+
+def test_settling_sphere_transient_converges_in_dt():
+    """A free sphere (rho_p 2, R 0.15, mu 0.1 P, g 100) settling from rest in a periodic box,
+    N = 32, velocity at t = 0.1 s for dt = 2e-3, 1e-3, 5e-4 (nu dt/h^2 = 0.2 ... 0.05).
+    Measured: -1.637142, -1.626139, -1.622959 cm/s, observed order 1.79, Richardson -1.62167;
+    error at dt = 1e-3: 0.27 %.  Required: order >= 1.6 and the dt = 1e-3 error <= 0.5 %."""
+    from accuracy_probe import settle_run
+
+    v = [settle_run(dt, 0.1, N=32)[0] for dt in (2e-3, 1e-3, 5e-4)]
+    order = np.log2((v[0] - v[1]) / (v[1] - v[2]))
+    v0 = v[2] + (v[2] - v[1]) / (2 ** order - 1)
+    assert order >= 1.6, (v, order)
+    assert abs(v[1] / v0 - 1) <= 5e-3, (v, v0)
