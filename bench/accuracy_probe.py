@@ -2,7 +2,8 @@
 
     python bench/accuracy_probe.py frame    [--N 16 32] [--c 0.064] [--set dlm.key=value ...]
     python bench/accuracy_probe.py position [--N 32] [--c 0.064 0.125]
-    python bench/accuracy_probe.py settle   [--dt 4e-3 2e-3 1e-3]
+    python bench/accuracy_probe.py settle   [--dt 2e-3 1e-3 5e-4]
+    python bench/accuracy_probe.py wall     [--N 16] [--nudt 0.5 2 8]
 
 frame:    simple cubic array (one sphere in a periodic unit box, Zick & Homsy set-up, mu = rho = 1,
           G = 1 along z) held fixed and moved at a prescribed V along z; K from the relative
@@ -10,6 +11,9 @@ frame:    simple cubic array (one sphere in a periodic unit box, Zick & Homsy se
 position: fixed array, K over sphere-centre positions relative to the cells.
 settle:   a free sphere settling from rest in a periodic box; velocity at a fixed time for
           several dt (observed order).
+wall:     steady flux past a fixed sphere between two walls for several nu dt/h^2 (a steady
+          state must not depend on dt).
+Runs are single-threaded (numba's parallel regions stall on a loaded machine).
 """
 from __future__ import annotations
 
@@ -19,6 +23,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -44,7 +49,6 @@ def make_case(extra=(), **kw):
         parts = key.split(".")
         for p in parts[:-1]:
             node = node.setdefault(p, {})
-        import yaml
         node[parts[-1]] = yaml.safe_load(val)
     return validate(raw)
 

@@ -207,7 +207,7 @@ def list_memory(Lam, lo, n, walls, ml_ijk, ml_val, ml_start):
 
 
 @njit(cache=True, parallel=True)
-def volume_radii(X, R_target, h, walls_unused, out):
+def volume_radii(X, R_target, h, out):
     """out[p, c]: the radius of a sharp footprint of component c's points around X[p] that holds
     as many points as a sphere of radius R_target[p] holds cells (round(4/3 pi R^3 / h^3)):
     halfway between the k-th and (k+1)-th nearest point.  The footprint's volume is then the same
@@ -490,7 +490,7 @@ class RigidBodyConstraint:
         # footprint sums and (memory) what the stored multipliers gave the fluid this step, FT,
         # charged to the particles
         if self.footprint == "volume":
-            volume_radii(X, self.Rf, self.grid.h, self.walls, self.Rc)
+            volume_radii(X, self.Rf, self.grid.h, self.Rc)
         footprint_moments(u, X, self.Rc, self.w, self.grid.h, self.n, self.walls, rho_l,
                           self.A, self.b, self.Vh, self.memory, self._ml_ijk, self._ml_val,
                           self._ml_start, self.FT)
