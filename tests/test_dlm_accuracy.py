@@ -82,3 +82,21 @@ def test_settling_sphere_transient_converges_in_dt():
     v0 = v[2] + (v[2] - v[1]) / (2 ** order - 1)
     assert order >= 1.6, (v, order)
     assert abs(v[1] / v0 - 1) <= 5e-3, (v, v0)
+
+
+def test_volume_footprint_holds_the_sphere_volume_wherever_it_sits():
+    """dlm.footprint: volume: for any centre, each component's footprint holds
+    round(4/3 pi R^3 / h^3) points (direct count of the points inside the returned radius)."""
+    from dlm.constraint import volume_radii
+
+    h, R = 1.0 / 32, 0.2
+    rng = np.random.default_rng(3)
+    X = 0.5 + rng.random((6, 3)) * h
+    Rc = volume_radii(X, np.full(6, R), h, np.zeros((6, 3)))
+    want = round(4 / 3 * np.pi * R ** 3 / h ** 3)
+    for p in range(6):
+        for c in range(3):
+            pts = [(np.arange(32) + (0.0 if a == c else 0.5)) * h for a in range(3)]
+            G = np.meshgrid(*pts, indexing="ij")
+            d = np.sqrt(sum((G[a] - X[p, a]) ** 2 for a in range(3)))
+            assert (d < Rc[p, c]).sum() == want, (p, c)
