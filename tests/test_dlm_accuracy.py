@@ -5,14 +5,12 @@ import sys
 from pathlib import Path
 
 import numpy as np
-import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
 
 from accuracy_probe import array_K, wall_flux  # noqa: E402
 
 
-@pytest.mark.slow
 def test_incremental_projection_steady_state_does_not_depend_on_dt():
     """A fixed sphere between two walls, driven by G: the steady flux solves the discrete steady
     equations, which do not contain dt.  The incremental pressure correction reaches that state
@@ -26,7 +24,6 @@ def test_incremental_projection_steady_state_does_not_depend_on_dt():
     assert abs(q["thesis", 8.0] / q["thesis", 0.5] - 1) > 3e-3, q
 
 
-@pytest.mark.slow
 def test_moving_array_feels_the_fixed_array_drag():
     """Galilean invariance: a simple cubic array (c = 0.064, d/h = 8) moved at V along the driving
     gradient must have the fixed array's K (from the relative superficial velocity).  Measured with
