@@ -92,8 +92,8 @@ def footprint_moments(u, X, R, w, h, n, walls, rho_l, A, b, Vh, memory, ml_ijk, 
             b[p, q] = 0.0
             for s in range(6):
                 A[p, q, s] = 0.0
-        reach = R[p]
         for c in range(3):
+            reach = R[p, c]
             o0 = 0.0 if c == 0 else 0.5
             o1 = 0.0 if c == 1 else 0.5
             o2 = 0.0 if c == 2 else 0.5
@@ -115,14 +115,14 @@ def footprint_moments(u, X, R, w, h, n, walls, rho_l, A, b, Vh, memory, ml_ijk, 
                         continue
                     ry = (j + o1) * h - X[p, 1]
                     r2 = rx * rx + ry * ry
-                    if math.sqrt(r2) >= R[p]:         # the whole row is outside: phi = 0
+                    if math.sqrt(r2) >= reach:         # the whole row is outside: phi = 0
                         continue
-                    klo, khi = _k_window(r2, R[p], X[p, 2], h, o2, lo2, hi2)
+                    klo, khi = _k_window(r2, reach, X[p, 2], h, o2, lo2, hi2)
                     for k in range(klo, khi + 1):
                         if walls[2] and (k < 0 or k >= n[2] or (c == 2 and k == 0)):
                             continue
                         rz = (k + o2) * h - X[p, 2]
-                        phi = smoothed_indicator(R[p] - math.sqrt(r2 + rz * rz), w)
+                        phi = smoothed_indicator(reach - math.sqrt(r2 + rz * rz), w)
                         if phi == 0.0:
                             continue
                         if c == 0:
@@ -207,19 +207,98 @@ def list_memory(Lam, lo, n, walls, ml_ijk, ml_val, ml_start):
 
 
 @njit(cache=True, parallel=True)
-def impose_rigid_motion(u, X, R, U, W, w, h, n, walls, Lam, lo, dt, memory, ml_ijk, ml_val, ml_start):
+def volume_radii(X, R_target, h, out):
+    """out[p, c]: the radius of a sharp footprint of component c's points around X[p] that holds
+    as many points as a sphere of radius R_target[p] holds cells (round(4/3 pi R^3 / h^3)):
+    halfway between the k-th and (k+1)-th nearest point.  The footprint's volume is then the same
+    wherever the centre sits relative to the cells (docs/scheme.md)."""
+    for p in prange(X.shape[0]):
+        Rt = R_target[p]
+        k = int(round(4.0 / 3.0 * math.pi * Rt ** 3 / h ** 3))
+        m = int(math.ceil(Rt / h)) + 2
+        for c in range(3):
+            o0 = 0.0 if c == 0 else 0.5
+            o1 = 0.0 if c == 1 else 0.5
+            o2 = 0.0 if c == 2 else 0.5
+            i0 = int(math.floor(X[p, 0] / h - o0))
+            j0 = int(math.floor(X[p, 1] / h - o1))
+            k0 = int(math.floor(X[p, 2] / h - o2))
+            d = np.empty((2 * m + 2) ** 3)
+            e = 0
+            for i in range(i0 - m, i0 + m + 2):
+                dx = (i + o0) * h - X[p, 0]
+                for j in range(j0 - m, j0 + m + 2):
+                    dy = (j + o1) * h - X[p, 1]
+                    for kk in range(k0 - m, k0 + m + 2):
+                        dz = (kk + o2) * h - X[p, 2]
+                        d[e] = math.sqrt(dx * dx + dy * dy + dz * dz)
+                        e += 1
+            d = np.sort(d[:e])
+            out[p, c] = 0.5 * (d[k - 1] + d[k]) if k >= 1 else 0.5 * d[0]
+    return out
+
+
+@njit(cache=True, parallel=True)
+def shift_memory(Lam, D, tmp):
+    """Moves each particle's multiplier box with the particle: box p, component c, becomes the
+    trilinear interpolation of itself at the points shifted by -D[p] (D in cells), i.e. the
+    multipliers keep their place relative to the particle's centre.  The integer parts of D shift
+    the box origin lo (done by the caller), the fraction f interpolates: new[b] = sum_e w_e old[b - e], e in {0, 1}^3, w = f or 1 - f.
+    Trilinear weights are non-negative and sum to one: the total (the force) is kept, up to the
+    box's zero rim."""
+    B = Lam.shape[2]
+    for p in prange(Lam.shape[0]):
+        m = np.empty(3, dtype=np.int64)
+        f = np.empty(3)
+        for a in range(3):
+            m[a] = int(math.floor(D[p, a]))
+            f[a] = D[p, a] - m[a]
+        for c in range(3):
+            if f[0] == 0.0 and f[1] == 0.0 and f[2] == 0.0:
+                continue
+            for bi in range(B):
+                for bj in range(B):
+                    for bk in range(B):
+                        s = 0.0
+                        for ei in range(2):
+                            oi = bi - ei
+                            if oi < 0:
+                                continue
+                            wi = f[0] if ei else 1.0 - f[0]
+                            for ej in range(2):
+                                oj = bj - ej
+                                if oj < 0:
+                                    continue
+                                wj = wi * (f[1] if ej else 1.0 - f[1])
+                                for ek in range(2):
+                                    ok = bk - ek
+                                    if ok < 0:
+                                        continue
+                                    s += wj * (f[2] if ek else 1.0 - f[2]) * Lam[p, c, oi, oj, ok]
+                        tmp[p, bi, bj, bk] = s
+            for bi in range(B):
+                for bj in range(B):
+                    for bk in range(B):
+                        Lam[p, c, bi, bj, bk] = tmp[p, bi, bj, bk]
+
+
+@njit(cache=True, parallel=True)
+def impose_rigid_motion(u, X, R, U, W, w, h, n, walls, Lam, Inc, lo, dt, memory, ml_ijk, ml_val, ml_start):
     """u <- (1 - phi) u + phi (U + W x r) in every footprint (particles in turn, so overlapping
     footprints see each other's update).  With ``memory``, each particle's multiplier box is moved
     to its new footprint, cleared outside it, and incremented by this step's correction / dt; its
-    nonzero entries are listed for the next step (list_memory's format).
+    nonzero entries are listed for the next step (list_memory's format).  Inc, the increment of
+    the stored multipliers over this step (Inc <- Inc + correction / dt, Inc holding beta times
+    the last increment on entry: RigidBodyConstraint.apply_memory), moves with Lam.
     Parallel over the three components (each writes only its own arrays)."""
     B = Lam.shape[2]
     for c in prange(3):
         buf = np.zeros((B, B, B))
+        binc = np.zeros((B, B, B))
         e = 0
         for p in range(X.shape[0]):
             ml_start[c, p] = e
-            reach = R[p]
+            reach = R[p, c]
             o0 = 0.0 if c == 0 else 0.5
             o1 = 0.0 if c == 1 else 0.5
             o2 = 0.0 if c == 2 else 0.5
@@ -228,6 +307,7 @@ def impose_rigid_motion(u, X, R, U, W, w, h, n, walls, Lam, lo, dt, memory, ml_i
             lo2, hi2 = index_range(X[p, 2], reach, h, o2)
             s0, s1, s2 = lo0 - lo[p, c, 0], lo1 - lo[p, c, 1], lo2 - lo[p, c, 2]
             buf[:] = 0.0
+            binc[:] = 0.0
             for bi in range(min(B, hi0 - lo0 + 1)):
                 i = lo0 + bi
                 rx = (i + o0) * h - X[p, 0]
@@ -235,15 +315,15 @@ def impose_rigid_motion(u, X, R, U, W, w, h, n, walls, Lam, lo, dt, memory, ml_i
                     j = lo1 + bj
                     ry = (j + o1) * h - X[p, 1]
                     q2 = rx * rx + ry * ry
-                    if math.sqrt(q2) >= R[p]:         # the whole row is outside: phi = 0
+                    if math.sqrt(q2) >= reach:         # the whole row is outside: phi = 0
                         continue
-                    klo, khi = _k_window(q2, R[p], X[p, 2], h, o2, lo2, lo2 + min(B, hi2 - lo2 + 1) - 1)
+                    klo, khi = _k_window(q2, reach, X[p, 2], h, o2, lo2, lo2 + min(B, hi2 - lo2 + 1) - 1)
                     for bk in range(klo - lo2, khi - lo2 + 1):
                         k = lo2 + bk
                         if not _point_ok(i, j, k, c, n, walls):
                             continue
                         rz = (k + o2) * h - X[p, 2]
-                        phi = smoothed_indicator(R[p] - math.sqrt(q2 + rz * rz), w)
+                        phi = smoothed_indicator(reach - math.sqrt(q2 + rz * rz), w)
                         if phi == 0.0:
                             continue
                         if c == 0:
@@ -257,17 +337,21 @@ def impose_rigid_motion(u, X, R, U, W, w, h, n, walls, Lam, lo, dt, memory, ml_i
                         u[c, ii, jj, kk] += delta
                         if memory:
                             old = 0.0
+                            oldinc = 0.0
                             oi, oj, ok = bi + s0, bj + s1, bk + s2
                             if 0 <= oi < B and 0 <= oj < B and 0 <= ok < B:
                                 old = Lam[p, c, oi, oj, ok]
+                                oldinc = Inc[p, c, oi, oj, ok]
                             lam = old + delta / dt
                             buf[bi, bj, bk] = lam
+                            binc[bi, bj, bk] = oldinc + delta / dt
                             if lam != 0.0:
                                 ml_ijk[c, e, 0], ml_ijk[c, e, 1], ml_ijk[c, e, 2] = i, j, k
                                 ml_val[c, e] = lam
                                 e += 1
             if memory:
                 Lam[p, c] = buf
+                Inc[p, c] = binc
                 lo[p, c, 0], lo[p, c, 1], lo[p, c, 2] = lo0, lo1, lo2
         ml_start[c, X.shape[0]] = e
     return u
@@ -316,15 +400,33 @@ class RigidBodyConstraint:
     a steady state satisfies the rigid constraint exactly, whatever dt.
     """
 
-    def __init__(self, grid, radii, width_h, memory=True, offset_h=0.0):
+    def __init__(self, grid, radii, width_h, memory=True, offset_h=0.0, memory_frame="body",
+                 extrapolate=True, footprint="radius"):
         self.grid = grid
         self.R = np.ascontiguousarray(radii, dtype=float)
         # footprint radius: the sphere's, moved out by offset_h cells (hydrodynamic radius)
         self.Rf = self.R + float(offset_h) * grid.h
+        # per particle and component: the radius of the footprint the kernels use; 'volume': set
+        # at each step so that the footprint holds the point count of a sphere of radius Rf
+        if footprint not in ("radius", "volume"):
+            raise ValueError(f"footprint = {footprint!r}: expected 'radius' or 'volume'")
+        self.footprint = footprint
+        self.Rc = np.repeat(self.Rf[:, None], 3, axis=1)
         self.w = float(width_h) * grid.h
         self.n = np.array(grid.n, dtype=np.int64)
         self.walls = np.array(grid.walls)
         self.memory = bool(memory)
+        # 'body': the stored multipliers move with the particle (shift_memory) before they are
+        # applied; 'grid': they stay at their grid points (frame-dependent, docs/scheme.md)
+        if memory_frame not in ("body", "grid"):
+            raise ValueError(f"memory_frame = {memory_frame!r}: expected 'body' or 'grid'")
+        self.memory_frame = memory_frame
+        # extrapolate (per particle, or one flag for all): apply Lam + (Lam - Lam_prev), the
+        # multipliers extrapolated linearly in time (docs/scheme.md: removes the lag of a steadily
+        # changing multiplier; stable for prescribed motion, unstable for a light free sphere
+        # bouncing on a wall)
+        self.beta = np.broadcast_to(np.asarray(extrapolate, dtype=float), (len(self.R),)).copy()
+        self._beta5 = self.beta[:, None, None, None, None]
         N = len(self.R)
         self.A = np.zeros((N, 6, 6))
         self.b = np.zeros((N, 6))
@@ -333,24 +435,48 @@ class RigidBodyConstraint:
         self.V = sphere_volume(self.R)
         self.I_per_rho = sphere_inertia_per_density(self.R)
         reach = self.Rf.max() if N else 0.0
+        if footprint == "volume":
+            reach += grid.h               # the count-matched radius differs from Rf by < h
         B = int(math.ceil(2 * reach / grid.h)) + 3
         self.Lam = np.zeros((N, 3, B, B, B))
         self.lo = np.zeros((N, 3, 3), dtype=np.int64)
+        self.Inc = np.zeros((N, 3, B, B, B))        # increment of Lam over the last step
         # the nonzero entries of Lam per component: unwrapped point, value, first entry per particle
         self._ml_ijk = np.zeros((3, N * B ** 3, 3), dtype=np.int64)
         self._ml_val = np.zeros((3, N * B ** 3))
         self._ml_start = np.zeros((3, N + 1), dtype=np.int64)
+        self._shift_tmp = np.zeros((N, B, B, B)) if memory_frame == "body" else np.zeros((N, 1, 1, 1))
 
-    def set_memory(self, Lam, lo):
+    def set_memory(self, Lam, lo, Inc=None):
         """Restore the multipliers (checkpoint) and rebuild their list."""
         self.Lam[...] = Lam
         self.lo[...] = lo
+        self.Inc[...] = 0.0 if Inc is None else Inc
         if len(self.R):
             list_memory(self.Lam, self.lo, self.n, self.walls, self._ml_ijk, self._ml_val, self._ml_start)
 
-    def apply_memory(self, u, dt):
-        """Body force of the stored multipliers (step 1 of the next cycle)."""
+    def apply_memory(self, u, dt, U=None):
+        """Body force of the stored multipliers (step 1 of the next cycle).  With the 'body'
+        frame and the particles' velocities U, the multipliers are first carried along by the
+        displacement dt U expected before the next constraint step (exact for prescribed motion)."""
         if self.memory and len(self.R):
+            changed = False
+            if self.memory_frame == "body" and U is not None:
+                D = np.ascontiguousarray(U, dtype=float) * (dt / self.grid.h)
+                if np.any(D != 0.0):
+                    shift_memory(self.Lam, D, self._shift_tmp)
+                    if self.beta.any():
+                        shift_memory(self.Inc, D, self._shift_tmp)
+                    self.lo += np.floor(D).astype(np.int64)[:, None, :]
+                    changed = True
+            if self.beta.any():
+                # applied: Lam + beta Inc; impose_rigid_motion adds this step's correction to both
+                self.Inc *= self._beta5
+                self.Lam += self.Inc
+                changed = True
+            if changed:
+                list_memory(self.Lam, self.lo, self.n, self.walls, self._ml_ijk, self._ml_val,
+                            self._ml_start)
             apply_memory_force(u, self._ml_ijk, self._ml_val, self._ml_start, dt, self.n)
 
     def apply(self, u, X, U_pred, W_pred, rho_p, rho_l, free, U_set, dt):
@@ -363,7 +489,9 @@ class RigidBodyConstraint:
         X = np.ascontiguousarray(X)
         # footprint sums and (memory) what the stored multipliers gave the fluid this step, FT,
         # charged to the particles
-        footprint_moments(u, X, self.Rf, self.w, self.grid.h, self.n, self.walls, rho_l,
+        if self.footprint == "volume":
+            volume_radii(X, self.Rf, self.grid.h, self.Rc)
+        footprint_moments(u, X, self.Rc, self.w, self.grid.h, self.n, self.walls, rho_l,
                           self.A, self.b, self.Vh, self.memory, self._ml_ijk, self._ml_val,
                           self._ml_start, self.FT)
         m_e = (rho_p - rho_l) * self.V
@@ -379,7 +507,7 @@ class RigidBodyConstraint:
         impulse = self.b[:, :3] - np.einsum("pqs,ps->pq", self.A[:, :3, :], x)
         if self.memory:
             impulse -= dt * self.FT[:, :3]
-        impose_rigid_motion(u, X, self.Rf, U, W, self.w, self.grid.h, self.n, self.walls,
-                            self.Lam, self.lo, dt, self.memory, self._ml_ijk, self._ml_val,
+        impose_rigid_motion(u, X, self.Rc, U, W, self.w, self.grid.h, self.n, self.walls,
+                            self.Lam, self.Inc, self.lo, dt, self.memory, self._ml_ijk, self._ml_val,
                             self._ml_start)
         return U, W, impulse

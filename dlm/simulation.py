@@ -3,10 +3,13 @@
 Step n -> n+1 (dt adaptive from a CFL number):
   1. advection + body force, explicit: u* = u^n - dt AB2[(u.grad)u] - dt grad(p_mean)/rho_L
      (thesis eq. 28's advection; Adams-Bashforth 2 with variable step, centred fluxes), plus the
-     multipliers of the last constraint step as a body force (constraint.py, "memory")
+     multipliers of the last constraint step as a body force (constraint.py, "memory"; carried
+     with the particle and, for prescribed motion, extrapolated in time: docs/scheme.md) and, with
+     the incremental pressure correction (dlm.time_scheme, timescheme.py), - dt grad p^n / rho_L
   2. viscous step, implicit (backward Euler), one fast direct Helmholtz solve per component
      (eq. 27's viscous part, alpha + beta = 1, gamma = 0)
-  3. pressure projection, one fast direct Poisson solve: div u = 0 to round-off (eq. 27)
+  3. pressure projection, one fast direct Poisson solve: div u = 0 to round-off (eq. 27);
+     p^{n+1} = p^n + rho phi / dt (incremental, the default) or rho phi / dt (thesis)
   4. particle predictor with K collision sub-steps (eq. 29): U^{n+1/2}, X^{n+1/2}
   5. rigid-body constraint in closed form at X^{n+1/2} (eq. 30 with the L2 inner product,
      constraint.py): U^{n+1}, w^{n+1}, and u^{n+1} = U + w x r inside the particles
@@ -42,6 +45,7 @@ from .fluid.fastsolve import HelmholtzSolver, PoissonSolver
 from .fluid.grid import Grid
 from .geometry import indicator_field, sphere_volume
 from .parts import Contact, Domain, TimeStepController
+from .timescheme import make_scheme
 
 SUBSTEPS = ("advection", "viscous", "projection", "predictor", "constraint", "positions")
 
@@ -87,6 +91,7 @@ class Simulation:
         self.forcing = Forcing(case)
         self.helmholtz = [HelmholtzSolver(g, c, self.workers) for c in range(3)]
         self.poisson = PoissonSolver(g, self.workers)
+        self.scheme = make_scheme(case["dlm"]["time_scheme"])
         # fluid state and work arrays
         self.u = g.zeros_velocity()
         self.p = g.zeros()
@@ -112,13 +117,21 @@ class Simulation:
         self.contact = Contact.from_case(case, self.domain, g.h)
         self.constraint = RigidBodyConstraint(g, self.R, case["dlm"]["indicator_width_h"],
                                               memory=case["dlm"]["multiplier_memory"],
-                                              offset_h=case["dlm"]["footprint_offset_h"])
+                                              offset_h=case["dlm"]["footprint_offset_h"],
+                                              memory_frame=case["dlm"]["multiplier_memory_frame"],
+                                              extrapolate=self._extrapolated(case),
+                                              footprint=case["dlm"]["footprint"])
         self.t = 0.0
         self.step_count = 0
         self.timers = dict.fromkeys(SUBSTEPS, 0.0)
         self.last_max_div = 0.0
         self.fluid_umax = 0.0
         self._gap_key, self._gap = None, math.inf
+
+    def _extrapolated(self, case):
+        """Per particle: are its multipliers extrapolated in time (dlm.multiplier_memory_extrapolation)."""
+        mode = case["dlm"]["multiplier_memory_extrapolation"]
+        return np.full(len(self.free), mode == "all") | ((mode == "prescribed") & ~self.free)
 
     # ------------------------------------------------------------------------------------------
     def particle_masses(self):
@@ -178,7 +191,8 @@ class Simulation:
                                  body, self._u_next, self._adv_chunks)
         self.u, self._u_next = self._u_next, self.u
         u = self.u
-        self.constraint.apply_memory(u, dt)
+        self.constraint.apply_memory(u, dt, self.U)
+        self.scheme.predict_pressure(u, self.p, self.walls, g.h, dt, self.rho_l)
         self.N_adv, self.N_old = self.N_old, self.N_adv
         self.have_old, self.dt_old = True, dt
 
@@ -190,13 +204,11 @@ class Simulation:
             self.helmholtz[c].solve(u[c], nu * dt, out=u[c])
 
     def _project(self, dt, measure_div):
-        """3. projection: L phi = div u*, u -= grad phi, p = rho phi / dt (phi left in the solver's
-        own array; p written by the gradient pass)."""
+        """3. projection (dlm.time_scheme, timescheme.py): L phi = div u*, u -= grad phi, p updated
+        (phi left in the solver's own array)."""
         g, u = self.grid, self.u
-        ops.divergence(u, self.walls, g.h, self.div)
-        phi = self.poisson.solve_destroying(self.div)
-        self.fluid_umax = ops.subtract_gradient(u, phi, self.walls, g.h, 1.0, self.p,
-                                                self.rho_l / dt)
+        self.fluid_umax = self.scheme.project(u, self.p, self.div, self.poisson, self.walls, g.h,
+                                              dt, self.rho_l, self.forcing.viscosity)
         if measure_div:
             ops.divergence(u, self.walls, g.h, self.div)
             self.last_max_div = float(ops.max_abs(self.div))
@@ -268,7 +280,8 @@ class Simulation:
         return {"u": self.u, "p": self.p, "N_old": self.N_old, "have_old": self.have_old,
                 "dt_old": self.dt_old, "X": self.X, "U": self.U, "W": self.W, "t": self.t,
                 "step": self.step_count, "forcing": self.forcing.state(), "fluid_umax": self.fluid_umax,
-                "timers": dict(self.timers), "Lam": self.constraint.Lam, "lo": self.constraint.lo}
+                "timers": dict(self.timers), "Lam": self.constraint.Lam, "lo": self.constraint.lo,
+                "LamInc": self.constraint.Inc}
 
     def restore(self, s):
         self.u[...] = s["u"]
@@ -283,4 +296,4 @@ class Simulation:
         self.fluid_umax = float(s["fluid_umax"]) if "fluid_umax" in s else float(ops.max_abs(self.u))
         self.forcing.restore(s["forcing"])
         self.timers.update(s["timers"])
-        self.constraint.set_memory(s["Lam"], s["lo"])
+        self.constraint.set_memory(s["Lam"], s["lo"], s.get("LamInc"))

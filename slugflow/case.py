@@ -122,6 +122,18 @@ SCHEMA = {
                                 doc="footprint radius = R + offset x h (dlm/geometry.py)"),
         "multiplier_memory": F("bool", default=True,
                                doc="apply the last constraint multiplier as a body force (dlm/constraint.py)"),
+        "time_scheme": F("str", default="incremental", choices=("thesis", "incremental", "rotational"),
+                         doc="pressure projection: thesis (non-incremental), incremental or "
+                             "rotational pressure correction (dlm/timescheme.py, docs/scheme.md)"),
+        "footprint": F("str", default="radius", choices=("radius", "volume"),
+                       doc="sharp footprint: the points within R + offset (radius), or as many points "
+                           "as that sphere holds cells, nearest first (volume; docs/scheme.md)"),
+        "multiplier_memory_extrapolation": F("str", default="prescribed", choices=("none", "prescribed", "all"),
+                                             doc="multipliers extrapolated linearly in time for no, "
+                                                 "fixed/prescribed, or all particles (docs/scheme.md)"),
+        "multiplier_memory_frame": F("str", default="body", choices=("body", "grid"),
+                                     doc="body: the stored multipliers move with the particle; grid: "
+                                         "they stay at their grid points (frame-dependent; docs/scheme.md)"),
         "collision": {
             # thesis: eqs 12-13 repulsion; hertz: the matched contact law of the CFD-DEM reference
             # (contact: section; dlm/particles/hertz.py); none: no collision force

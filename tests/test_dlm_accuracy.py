@@ -1,0 +1,99 @@
+"""Accuracy of the DLM/FD time step against independent truths (docs/scheme.md has the numbers):
+a steady state that must not depend on dt, and Galilean invariance (a sphere array moved at a
+prescribed velocity must feel the drag of the fixed array)."""
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
+
+from accuracy_probe import array_K, wall_flux  # noqa: E402
+
+
+def test_incremental_projection_steady_state_does_not_depend_on_dt():
+    """A fixed sphere between two walls, driven by G: the steady flux solves the discrete steady
+    equations, which do not contain dt.  The incremental pressure correction reaches that state
+    (phi = 0 at a steady state); the non-incremental projection of the thesis does not, its
+    viscous step and projection not commuting at the walls (0.67 % apart at nu dt/h^2 = 0.5 and 8)."""
+    N, h = 16, 1.0 / 16
+    q = {(s, c): wall_flux(N, c * h * h, extra=[f"dlm.time_scheme={s}"])[0]
+         for s in ("incremental", "thesis") for c in (0.5, 8.0)}
+    assert abs(q["incremental", 8.0] / q["incremental", 0.5] - 1) < 1e-4, q
+    # the old scheme's splitting error is what the test removes: it must be visible here
+    assert abs(q["thesis", 8.0] / q["thesis", 0.5] - 1) > 3e-3, q
+
+
+def test_moving_array_feels_the_fixed_array_drag():
+    """Galilean invariance: a simple cubic array (c = 0.064, d/h = 8) moved at V along the driving
+    gradient must have the fixed array's K (from the relative superficial velocity).  Measured with
+    the multipliers carried with the body and extrapolated in time (defaults): -0.67 / -1.66 % at
+    nu dt/h^2 = 1 and -3.9 / -6.9 % at nu dt/h^2 = 10 for V dt/h = 0.05 / 0.15; with the
+    multipliers held on the grid (the former scheme) -3.9 / -7.1 and -17.6 / -31.3 %.  The
+    issue's target (0.3 %) is not reached; the tolerances guard the measured level."""
+    N = 16
+    h = 1.0 / N
+    for nudt, tol in ((1.0, 0.025), (10.0, 0.08)):
+        dt = nudt * h * h
+        K0 = array_K(0.064, N, dt)[0]
+        for cfl in (0.05, 0.15):
+            K1 = array_K(0.064, N, dt, V=-cfl * h / dt)[0]
+            assert abs(K1 / K0 - 1) < tol, (nudt, cfl, K0, K1)
+
+
+def test_resume_with_extrapolated_multipliers_is_bit_identical(tmp_path):
+    """The increment of the multipliers is part of the state: a run restored from a checkpoint
+    written mid-way (moving sphere, extrapolation active) continues bit for bit."""
+    from accuracy_probe import make_case
+    from dlm.io.checkpoint import load_checkpoint, save_checkpoint
+    from dlm.simulation import Simulation
+
+    case = make_case(domain__size_cm=[1.0, 1.0, 1.0], domain__boundaries=["wall", "periodic", "periodic"],
+                     forcing__mean_pressure_gradient_dyn_cm3=[0, 0, -1.0], forcing__gravity_cm_s2=[0, 0, 0],
+                     particles__radius_cm=0.2, particles__motion="prescribed",
+                     particles__prescribed_velocity_cm_s=[0.0, 0.3, -0.5],
+                     particles__arrangement={"type": "list", "positions_cm": [[0.5, 0.5, 0.5]]},
+                     dlm__h_cm=1.0 / 16, dlm__cfl=100.0)
+    a = Simulation(case, threads=1)
+    for _ in range(10):
+        a.step(4e-3)
+    save_checkpoint(tmp_path / "c.npz", {"sim": a.state()})
+    assert np.any(a.constraint.Inc != 0)
+    b = Simulation(case, threads=1)
+    b.restore(load_checkpoint(tmp_path / "c.npz")["sim"])
+    for _ in range(10):
+        a.step(4e-3)
+        b.step(4e-3)
+    assert np.array_equal(a.u, b.u) and np.array_equal(a.X, b.X) and np.array_equal(a.p, b.p)
+
+
+def test_settling_sphere_transient_converges_in_dt():
+    """A free sphere (rho_p 2, R 0.15, mu 0.1 P, g 100) settling from rest in a periodic box,
+    N = 32, velocity at t = 0.1 s for dt = 2e-3, 1e-3, 5e-4 (nu dt/h^2 = 0.2 ... 0.05).
+    Measured: -1.637142, -1.626139, -1.622959 cm/s, observed order 1.79, Richardson -1.62167;
+    error at dt = 1e-3: 0.27 %.  Required: order >= 1.6 and the dt = 1e-3 error <= 0.5 %."""
+    from accuracy_probe import settle_run
+
+    v = [settle_run(dt, 0.1, N=32)[0] for dt in (2e-3, 1e-3, 5e-4)]
+    order = np.log2((v[0] - v[1]) / (v[1] - v[2]))
+    v0 = v[2] + (v[2] - v[1]) / (2 ** order - 1)
+    assert order >= 1.6, (v, order)
+    assert abs(v[1] / v0 - 1) <= 5e-3, (v, v0)
+
+
+def test_volume_footprint_holds_the_sphere_volume_wherever_it_sits():
+    """dlm.footprint: volume: for any centre, each component's footprint holds
+    round(4/3 pi R^3 / h^3) points (direct count of the points inside the returned radius)."""
+    from dlm.constraint import volume_radii
+
+    h, R = 1.0 / 32, 0.2
+    rng = np.random.default_rng(3)
+    X = 0.5 + rng.random((6, 3)) * h
+    Rc = volume_radii(X, np.full(6, R), h, np.zeros((6, 3)))
+    want = round(4 / 3 * np.pi * R ** 3 / h ** 3)
+    for p in range(6):
+        for c in range(3):
+            pts = [(np.arange(32) + (0.0 if a == c else 0.5)) * h for a in range(3)]
+            G = np.meshgrid(*pts, indexing="ij")
+            d = np.sqrt(sum((G[a] - X[p, a]) ** 2 for a in range(3)))
+            assert (d < Rc[p, c]).sum() == want, (p, c)
