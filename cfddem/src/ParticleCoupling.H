@@ -10,7 +10,7 @@
 //   * to distribute the drag coefficient and momentum      Ksl = S(sum w beta / V_c),
 //                                                          Ksl Us = S(sum w beta v / V_c)
 //   * to interpolate the fluid velocity to the particle    u_f@p = sum w S(U)
-// and, with S self-adjoint, the momentum exchange is conservative to the tolerance of S's solve.
+// and, with S self-adjoint, the momentum exchange is conservative to round-off.
 // The void fraction (already smoothed) and the pressure gradient are interpolated with w.
 //
 // Coupling rules are asserted where they can break (FatalError, not a warning): every particle
