@@ -176,6 +176,7 @@ def test_publish_keeps_the_committed_bands_of_a_run_without_levels(tmp_path):
     from analysis.publish import publish
     res, pub = tmp_path / "results", tmp_path / "pub"
     (res / "dlm" / "A").mkdir(parents=True)
+    (res / "dlm" / "A" / "run.json").write_text('{"git_revision": "0123abc"}')   # one clean revision
     (res / "summary.csv").write_text("a\n1\n")
     (pub / "convergence" / "dlm").mkdir(parents=True)
     (pub / "bands.csv").write_text("old bands\n")
