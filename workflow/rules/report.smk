@@ -47,7 +47,7 @@ rule report:
     input:
         figures=all_figures(),
         compare_figures=all_compare_figures(),
-        bands=[f"{RES}/compare/bands.png"] if COMPARE else [],
+        bands_figure=[f"{RES}/compare/bands.png"] if COMPARE else [],
         compare=all_compare_csv(),
         claims=f"{RES}/claims.csv",
         summary=f"{RES}/summary.csv",
