@@ -19,6 +19,6 @@ else
 fi
 if [[ "${1:-}" != "--python-only" ]]; then
   bash cfddem/build.sh
-  # Debian's slurm-wlm and munge for the local cluster of tests/test_slurm.py (root; skipped there if absent)
-  bash scripts/slurm_local.sh install || echo "[setup] SLURM not installed: tests/test_slurm.py will be skipped"
+  # Debian's slurm-wlm and munge for the local cluster of tests/workflow/test_slurm.py (root; skipped there if absent)
+  bash scripts/slurm_local.sh install || echo "[setup] SLURM not installed: tests/workflow/test_slurm.py will be skipped"
 fi

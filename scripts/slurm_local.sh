@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# A real single-node SLURM on this machine, for tests/test_slurm.py (or to try the slurm profile):
+# A real single-node SLURM on this machine, for tests/workflow/test_slurm.py (or to try the slurm profile):
 #   bash scripts/slurm_local.sh install      Debian's slurm-wlm and munge (root; no-op when installed)
 #   bash scripts/slurm_local.sh start DIR    munged + slurmctld + slurmd, configuration, state and logs in
 #                                            DIR, linked as /etc/slurm/slurm.conf (the place every SLURM

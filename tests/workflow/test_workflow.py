@@ -13,7 +13,7 @@ import yaml
 
 from slugflow.runio import PARTICLE_COLUMNS, SLUG_COLUMNS
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 CONFIG = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
 CASES = CONFIG["cases"]
 SIMULATORS = CONFIG["simulators"]

@@ -15,7 +15,7 @@ from dlm.cli import main
 from dlm.runner import OutputSchedule
 from dlm.simulation import Simulation, SimulationError
 
-CASE_A = Path(__file__).resolve().parents[1] / "cases" / "A.yaml"
+CASE_A = Path(__file__).resolve().parents[2] / "cases" / "A.yaml"
 FAST = ["dlm.h_cm=0.1", "run.end_time_s=0.004", "run.output_interval_s=0.002",
         "run.field_output_interval_s=0.004", "dlm.threads=1"]
 

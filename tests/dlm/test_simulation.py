@@ -12,7 +12,7 @@ from dlm.particles import CONTACT_MODELS, HertzContact, NoContact, ThesisRepulsi
 from dlm.simulation import SUBSTEPS, Simulation
 from slugflow.case import load_case
 
-CASE_A = Path(__file__).resolve().parents[1] / "cases" / "A.yaml"
+CASE_A = Path(__file__).resolve().parents[2] / "cases" / "A.yaml"
 SMALL = ["dlm.h_cm=0.1", "dlm.threads=1"]
 ORDER = ["_advect", "_viscous", "_project", "_move_particles", "_constrain", "_update_positions"]
 

@@ -9,7 +9,7 @@ import yaml
 
 from test_workflow import CONFIG, SIMULATORS, repo_copy, snakemake
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 @pytest.mark.workflow

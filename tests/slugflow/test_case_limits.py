@@ -8,7 +8,7 @@ from pathlib import Path
 from dlm.cli import main
 from slugflow.case import closest_overlap, load_case
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 CASE_A = str(ROOT / "cases" / "A.yaml")
 
 

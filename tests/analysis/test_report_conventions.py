@@ -18,7 +18,7 @@ import yaml
 from analysis import publish as pub
 from analysis.report import claims_pivot, md_table, revision_line, slug, to_html
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_md_table_transposes_or_splits_wide_tables():

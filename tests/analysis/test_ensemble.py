@@ -13,7 +13,7 @@ from analysis.synthetic import write_run
 from slugflow.case import load_case, validate
 from slugflow.runio import SLUG_COLUMNS
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 T_975 = {4: 2.7764451, 9: 2.2621572}      # Student t quantiles (printed tables, e.g. Abramowitz & Stegun 26.10)
 
 

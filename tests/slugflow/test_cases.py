@@ -10,7 +10,7 @@ import pytest
 from slugflow.case import (load_case, particle_positions, reynolds_particle, reynolds_thesis,
                            wall_height)
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 CASES = ["A", "B", "C", "D", "E", "F", "G", "A-duct"]
 THESIS = Path(os.environ.get("SLUGFLOW_THESIS", "/work/shared/seeds/000_34df3c96122f3653.txt"))
 

@@ -12,7 +12,7 @@ from dlm.collisions import make_collision_model
 from slugflow.case import (CaseError, arrangement_positions, contact_ranges_cm, jitter_limit_cm, load_case,
                            particle_positions, positions_digest, validate)
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 A = ROOT / "cases/A.yaml"
 
 

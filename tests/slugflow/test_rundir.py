@@ -16,7 +16,7 @@ from dlm.cli import main
 from slugflow import runio
 from slugflow.rundir import RunDir, RunDirError
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 CASE_A = str(ROOT / "cases" / "A.yaml")
 QUICK = ["--quiet", "--set", "dlm.h_cm=0.1", "--set", "run.end_time_s=0.004", "--set", "dlm.threads=1",
          "--set", "run.output_interval_s=0.002", "--set", "run.field_output_interval_s=0.002"]

@@ -192,7 +192,7 @@ def test_dry_run_plans_the_whole_map(tmp_path):
     import sys
     from pathlib import Path
     import yaml
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]
     files = subprocess.run(["git", "ls-files", "--cached", "--others", "--exclude-standard", "-z"], cwd=root,
                            capture_output=True, text=True, check=True).stdout.split("\0")
     repo = tmp_path / "repo"

@@ -20,7 +20,7 @@ import pytest
 
 from dlm.cli import main
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 CASE_A = str(ROOT / "cases" / "A.yaml")
 QUICK = ["--quiet", "--set", "dlm.h_cm=0.1", "--set", "dlm.threads=1", "--set", "run.output_interval_s=0.002",
          "--set", "run.field_output_interval_s=0.004", "--set", "dlm.checkpoint_every_steps=4"]

@@ -10,7 +10,7 @@ import pytest
 from dlm.cli import main
 from slugflow.runio import PARTICLE_COLUMNS, SLUG_COLUMNS
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 CASE_A = ROOT / "cases" / "A.yaml"
 SMOKE = ["dlm.h_cm=0.1", "run.output_interval_s=0.002", "run.field_output_interval_s=0.004",
          "dlm.threads=1"]

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 SCRIPT = ROOT / "scripts" / "slurm_local.sh"
 TARGETS = ["results/smoke/dlm/A/metrics.json", "results/smoke/regime/dlm/g981_G100_mu1/metrics.json"]
 

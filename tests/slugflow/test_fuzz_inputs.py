@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 CASE_A = ROOT / "cases" / "A.yaml"
 TEXT = CASE_A.read_text()
 RAW = yaml.safe_load(TEXT)

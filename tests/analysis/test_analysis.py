@@ -14,7 +14,7 @@ from analysis.index import write_index
 from analysis.runs import RunError, load_run
 from slugflow.case import load_case
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 SPEEDS = (1.0, 2.0, 3.0)      # cm/s, bottom, middle, top layer
 RISES = (0.0, 0.05, 0.2)      # cm
 TAU = 0.05                    # s
