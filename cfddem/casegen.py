@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from slugflow.case import AXES, CaseError, flow_axis, particle_positions
+from slugflow.case import AXES, CaseError, event_values, flow_axis, particle_positions
 
 # CGS -> SI
 CM = 1e-2            # cm -> m
@@ -72,28 +72,22 @@ def mesh_counts(case) -> list[int]:
     return [max(1, int(round(L / h))) for L in case["domain"]["size_cm"]]
 
 
+def _forcing_si(values, fluid_density_g_cm3) -> dict:
+    """The forcing state (SI) of the event keys' values (slugflow.case.EVENT_KEYS, case-file units)."""
+    return {"gravity": [g * CM_S2 for g in values["forcing.gravity_cm_s2"]],
+            "meanPressureGradient": [g * DYN_CM3 for g in values["forcing.mean_pressure_gradient_dyn_cm3"]],
+            "nu": values["fluid.viscosity_P"] * POISE / (fluid_density_g_cm3 * G_CM3),
+            "rhoParticle": values["particles.density_g_cm3"] * G_CM3}
+
+
 def event_states(case) -> list[dict]:
     """The full forcing state (SI) from t = 0 and after every event."""
-    f, fl, pa = case["forcing"], case["fluid"], case["particles"]
-    state = {"time": 0.0,
-             "gravity": [g * CM_S2 for g in f["gravity_cm_s2"]],
-             "meanPressureGradient": [g * DYN_CM3 for g in f["mean_pressure_gradient_dyn_cm3"]],
-             "nu": fl["viscosity_P"] * POISE / (fl["density_g_cm3"] * G_CM3),
-             "rhoParticle": pa["density_g_cm3"] * G_CM3}
-    out = [dict(state)]
+    rho_f = case["fluid"]["density_g_cm3"]
+    values = event_values(case)
+    out = [{"time": 0.0, **_forcing_si(values, rho_f)}]
     for ev in case["events"]:
-        s = dict(out[-1])
-        s["time"] = ev["time_s"]
-        for key, v in ev["set"].items():
-            if key == "forcing.gravity_cm_s2":
-                s["gravity"] = [g * CM_S2 for g in v]
-            elif key == "forcing.mean_pressure_gradient_dyn_cm3":
-                s["meanPressureGradient"] = [g * DYN_CM3 for g in v]
-            elif key == "fluid.viscosity_P":
-                s["nu"] = v * POISE / (fl["density_g_cm3"] * G_CM3)
-            elif key == "particles.density_g_cm3":
-                s["rhoParticle"] = v * G_CM3
-        out.append(s)
+        values = {**values, **ev["set"]}
+        out.append({"time": ev["time_s"], **_forcing_si(values, rho_f)})
     return out
 
 
