@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from dlm.collisions import make_collision_model
+from dlm.parts import Contact, Domain
 from slugflow.case import (CaseError, arrangement_positions, contact_ranges_cm, jitter_limit_cm, load_case,
                            particle_positions, positions_digest, validate)
 
@@ -79,7 +79,7 @@ def test_every_seed_keeps_the_gaps_above_the_force_range(name):
     for seed in range(100):
         case = jittered(path, repr(0.999 * limit), seed)
         X = particle_positions(case)
-        model = make_collision_model(case, case["dlm"]["h_cm"])
+        model = Contact.from_case(case, Domain.from_case(case), case["dlm"]["h_cm"]).model
         R = np.full(len(X), case["particles"]["radius_cm"])
         pair = model.geometry.pair_gap(X, R, model.range_cm)
         wall = model.geometry.wall_gap(X, R)
