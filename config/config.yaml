@@ -82,8 +82,9 @@ profiles:
     # contact (at this grid the thesis's repulsion lets the G = 200-400 spheres overlap past R/2: B, C, D
     # above; measured for g98_G400_mu1 in docs/regime.md), cfddem at its case-file mesh (0.2 cm cells),
     # 1 s simulated.  Sized from run.json ms/step and timing runs: 17 min (quiet) to 31 min (loaded) elapsed
-    # on 2 cores, both methods, every point (docs/regime.md).  second_resolution: a finer dlm grid and a coarser cfddem
-    # mesh at a few points, for Richardson bands there (runs into <results>/regime/<sim>-res2/<point>/).
+    # on 2 cores, both methods, every point (docs/regime.md).  Not in the default target (make figures'
+    # time budget): `snakemake --cores 2 regime_map`, after which the report and the index include it.
+    # second_resolution: a finer dlm grid and a coarser cfddem mesh at a few points, for Richardson bands there (runs into <results>/regime/<sim>-res2/<point>/).
     regime:
       set:
         dlm.h_cm: 0.05
@@ -172,8 +173,10 @@ profiles:
       cases: [A]
       members: 3
       jitter_cm: 0.01
-    # a two-point regime sweep at the smoke grid (h = R/2, 0.03 s), band at one point
+    # a two-point regime sweep at the smoke grid (h = R/2, 0.03 s), band at one point; run with the
+    # default target so that CI exercises it
     regime:
+      default_target: true
       points: [g981_G100_mu1, g162_G400_mu5]
       set:
         dlm.h_cm: 0.05

@@ -111,6 +111,10 @@ properties:
           required: [set]
           properties:
             set: {$ref: "#/$defs/set", description: "overrides of every point (instead of the profile's set)"}
+            default_target:
+              type: boolean
+              default: false
+              description: run the map with the default target (else only `snakemake regime_map`)
             points:
               type: array
               items: {type: string, pattern: "^g[0-9p]+_G[0-9p]+_mu[0-9p]+$"}

@@ -67,5 +67,14 @@ def regime_outputs():
     return [f"{RES}/regime.csv"] + [f"{RDIR}/{name}.png" for name in REGIME_FIGURES]
 
 
+def regime_report_outputs():
+    """The map's outputs that the report and the index wait for: all of them when the profile's regime
+    block has default_target (the smoke profile), else only when the map was run (`regime_map`), so
+    that `make figures` keeps its time budget without the sweep."""
+    if RPROF.get("default_target") or Path(f"{RES}/regime.csv").exists():
+        return regime_outputs()
+    return []
+
+
 def regime_figure_files():
-    return regime_outputs()[1:]
+    return regime_report_outputs()[1:]

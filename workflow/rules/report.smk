@@ -55,7 +55,7 @@ rule report:
         runs=[f for s in SIMULATORS for c in CASES for f in run_files(s, c)],
         ensemble=ENS_OUTPUTS,
         readme="README.md",
-        regime=regime_outputs(),
+        regime=lambda wildcards: regime_report_outputs(),
         bands=lambda wildcards: conv_bands_input(),
     output:
         md=f"{RES}/report.md",
