@@ -9,22 +9,11 @@ import sys
 from pathlib import Path
 
 import pytest
+from test_workflow import repo_copy
 
 ROOT = Path(__file__).resolve().parents[2]
 SCRIPT = ROOT / "scripts" / "slurm_local.sh"
 TARGETS = ["results/smoke/dlm/A/metrics.json", "results/smoke/regime/dlm/g981_G100_mu1/metrics.json"]
-
-
-def _copy_repo(dest: Path) -> Path:
-    """The files a fresh clone would have (tracked + untracked not ignored), without results."""
-    files = subprocess.run(["git", "ls-files", "--cached", "--others", "--exclude-standard", "-z"], cwd=ROOT,
-                           capture_output=True, text=True, check=True).stdout.split("\0")
-    for f in filter(None, files):
-        src = ROOT / f
-        if src.is_file() and not f.startswith(("docs/results/", "results/")):
-            (dest / f).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(src, dest / f)
-    return dest
 
 
 @pytest.fixture
@@ -52,7 +41,7 @@ def slurm(tmp_path):
 @pytest.mark.workflow
 @pytest.mark.slow
 def test_smoke_case_and_regime_point_through_slurm(slurm, tmp_path):
-    repo = _copy_repo(tmp_path / "repo")
+    repo = repo_copy(tmp_path / "repo")
     cmd = [sys.executable, "-m", "snakemake", *TARGETS, "--profile", "workflow/profiles/slurm",
            "--slurm-status-command", "squeue", "--slurm-no-account", "--slurm-keep-successful-logs",
            "--slurm-init-seconds-before-status-checks", "5", "--latency-wait", "10",
