@@ -25,10 +25,11 @@ notes:
     snapshots at 0, 0.541 and 0.811 s.
   - >-
     Time step: the thesis writes "Let Δt be the time step" and gives no value; dlm uses its defaults
-    dt_max = 1e-3 s and CFL 0.4. Measured
-    (README, docs/results): halving both lowers the steady slug speed from 19.97 to 19.18 cm/s (4 %); the
+    dt_max = 1e-3 s and CFL 0.4. Measured with the former scheme (dlm.time_scheme: thesis,
+    multiplier_memory_frame: grid; docs/results): halving both lowers the steady slug speed from 19.97 to 19.18 cm/s (4 %); the
     splitting is first order in dt, and the value extrapolated to dt -> 0 is 18.4 cm/s. For
-    time-accurate numbers set dlm.dt_max_s smaller (cost grows as 1/dt).
+    time-accurate numbers set dlm.dt_max_s smaller (cost grows as 1/dt). With today's default scheme (incremental projection, body-frame multipliers; docs/scheme.md) the
+    change is 18.755 -> 18.457 cm/s (1.6 %, runs to 0.6 s).
 domain:
   size_cm: [1.8, 0.8, 3.6]
   boundaries: [wall, periodic, periodic]

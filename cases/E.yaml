@@ -24,11 +24,12 @@ notes:
     Run length: "at $t = 0.6$ sec, the flow becomes nearly steady"; we run to 1.0 s.
   - >-
     Time step: the thesis writes "Let Δt be the time step" and gives no value; dlm uses its defaults
-    dt_max = 1e-3 s and CFL 0.4. Measured
-    (README, docs/results): halving both lowers the steady slug speed from 4.995 to 4.501 cm/s (10 %); the
+    dt_max = 1e-3 s and CFL 0.4. Measured with the former scheme (dlm.time_scheme: thesis,
+    multiplier_memory_frame: grid; docs/results): halving both lowers the steady slug speed from 4.995 to 4.501 cm/s (10 %); the
     splitting is first order in dt (three levels, 4.995 / 4.501 / 4.252 cm/s at dt_max = 1e-3 / 5e-4 /
     2.5e-4 s: observed order 0.99), and the value extrapolated to dt -> 0 is 4.00 cm/s. For
-    time-accurate numbers set dlm.dt_max_s smaller (cost grows as 1/dt).
+    time-accurate numbers set dlm.dt_max_s smaller (cost grows as 1/dt). With today's default scheme (incremental projection, body-frame multipliers; docs/scheme.md) the
+    change is 4.561 -> 4.347 cm/s (4.9 %).
 domain:
   size_cm: [1.8, 0.8, 3.6]
   boundaries: [wall, periodic, periodic]

@@ -28,10 +28,10 @@ notes:
     we run to 1.0 s.
   - >-
     Time step: the thesis writes "Let Δt be the time step" and gives no value; dlm uses its defaults
-    dt_max = 1e-3 s and CFL 0.4. Measured
-    (README, docs/results): halving both lowers the steady slug speed from 5.44 to 4.75 cm/s (13 %); the
+    dt_max = 1e-3 s and CFL 0.4. Measured with the former scheme (dlm.time_scheme: thesis,
+    multiplier_memory_frame: grid; docs/results): halving both lowers the steady slug speed from 5.44 to 4.75 cm/s (13 %); the
     splitting is first order in dt, and the value extrapolated to dt -> 0 is 4.07 cm/s. For
-    time-accurate numbers set dlm.dt_max_s smaller (cost grows as 1/dt).
+    time-accurate numbers set dlm.dt_max_s smaller (cost grows as 1/dt). Not yet remeasured with today's default scheme (docs/scheme.md).
 domain:
   size_cm: [1.8, 0.8, 3.6]
   boundaries: [wall, periodic, periodic]
