@@ -177,8 +177,15 @@ def main(argv=None):
     p.add_argument("results"); p.add_argument("dest"); p.add_argument("--profile", required=True)
     p.set_defaults(f=_publish)
     a = ap.parse_args(argv)
+    return run_command(a.f, a)
+
+
+
+def run_command(command, *args) -> int:
+    """Run one command of analysis/ (this CLI, analysis.regime, analysis.ensemble): a bad input or a
+    missing file ends in one line on stderr and exit status 1."""
     try:
-        a.f(a)
+        command(*args)
     except (OSError, ValueError, KeyError) as exc:
         print(f"error: {type(exc).__name__}: {exc}", file=sys.stderr)
         return 1

@@ -591,8 +591,5 @@ def main(argv=None):
 
 if __name__ == "__main__":
     import sys
-    try:
-        sys.exit(main())
-    except (OSError, ValueError, KeyError) as exc:
-        print(f"error: {type(exc).__name__}: {exc}", file=sys.stderr)
-        sys.exit(1)
+    from .cli import run_command
+    sys.exit(run_command(main))

@@ -530,12 +530,8 @@ def main(argv=None):
     p = sub.add_parser("figures"); p.add_argument("--csv", required=True); p.add_argument("--outdir", required=True)
     p.set_defaults(f=_figures_cmd)
     a = ap.parse_args(argv)
-    try:
-        a.f(a)
-    except (OSError, ValueError, KeyError) as exc:
-        print(f"error: {type(exc).__name__}: {exc}", file=sys.stderr)
-        return 1
-    return 0
+    from .cli import run_command
+    return run_command(a.f, a)
 
 
 if __name__ == "__main__":
