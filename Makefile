@@ -1,5 +1,5 @@
 # Two commands do everything (README.md):  make figures   and   make test
-.PHONY: setup setup-python figures smoke smoke-dlm test test-fast bench lint convergence convergence-cost
+.PHONY: setup setup-python figures smoke smoke-dlm test test-fast bench lint convergence convergence-budget convergence-cost
 SNAKE := .venv/bin/snakemake
 
 setup:                 ## Python env + CFD-DEM build (Debian packages, OpenFOAM app)
@@ -14,6 +14,10 @@ figures: setup         ## full profile: every case, every figure, summary + clai
 convergence: setup    ## convergence levels of the full profile (about 5 h on 2 cores, see docs/convergence.md), then the report with their bands
 	$(SNAKE) --cores 2 convergence
 	$(SNAKE) --cores 2
+
+convergence-budget: setup  ## cfddem's levels and dlm's two (config/convergence-budget.yaml; about 16 min after make figures), then the report with their bands
+	$(SNAKE) --cores 2 --configfile config/convergence-budget.yaml -- convergence
+	$(SNAKE) --cores 2 --configfile config/convergence-budget.yaml
 
 convergence-cost: setup-python   ## estimated wall time of each convergence level, from the committed runs' run.json
 	.venv/bin/python -m analysis.cost --runs docs/results

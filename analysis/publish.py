@@ -40,10 +40,22 @@ class PublishError(ValueError):
     """The results may not be published (one line)."""
 
 
-def run_revisions(results: Path) -> dict:
+def _run_infos(results: Path, profile: str = "") -> list[Path]:
+    """Every run.json below ``results`` at any depth (<sim>/<case>, <sim>-ens/<case>/s<seed>,
+    regime/<sim>/<point>), except inside a simulator's own working folders and, for the full profile,
+    the smoke profile's results/smoke."""
+    out = []
+    for p in sorted(Path(results).rglob("run.json")):
+        parts = p.relative_to(results).parts
+        if "case" not in parts[2:-1] and not (profile == "full" and parts[0] == "smoke"):
+            out.append(p)
+    return out
+
+
+def run_revisions(results: Path, profile: str = "") -> dict:
     """git revision -> run directories (relative) of every run.json below ``results``."""
     out = {}
-    for info_path in sorted(Path(results).glob("*/*/run.json")):
+    for info_path in _run_infos(results, profile):
         try:
             rev = json.loads(info_path.read_text()).get("git_revision")
         except ValueError:
@@ -54,10 +66,7 @@ def run_revisions(results: Path) -> dict:
 
 def check_revisions(results: Path, profile: str = "") -> str:
     """The one clean revision of all runs, or PublishError."""
-    revs = run_revisions(results)
-    if profile == "full":
-        revs = {r: [d for d in ds if not d.startswith("smoke")] for r, ds in revs.items()}
-        revs = {r: ds for r, ds in revs.items() if ds}
+    revs = run_revisions(results, profile)
     if not revs:
         raise PublishError(f"publish: no run.json below {results}")
     bad = {r: ds for r, ds in revs.items() if r.endswith("-dirty") or r in ("None", "unknown")}
@@ -97,9 +106,10 @@ def publish(results: Path, dest: Path, profile: str) -> list[Path]:
             kept.append(src.name)
         shutil.rmtree(keep)
     runs = []
-    for info_path in sorted(results.glob("*/*/run.json")):
+    for info_path in _run_infos(results, profile):
         info = json.loads(info_path.read_text())
-        runs.append((info_path.parent.parent.name, info_path.parent.name, info.get("git_revision"),
+        where = info_path.parent.relative_to(results).parts
+        runs.append((where[0], "/".join(where[1:]), info.get("git_revision"),
                      info.get("wall_time_s"), info.get("steps"), info.get("ms_per_step"),
                      bool(info.get("synthetic"))))
     total = sum(r[3] or 0 for r in runs)

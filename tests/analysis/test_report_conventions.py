@@ -85,8 +85,27 @@ def test_publish_states_the_one_revision(tmp_path):
     assert "Every run below comes from git revision `abc` (clean)." in (tmp_path / "dest/README.md").read_text()
 
 
-@pytest.mark.xfail(strict=True, reason="docs/results was published from 7 revisions, 10 runs -dirty (before "
-                   "publish checked it); republish from one clean revision, then remove this marker")
+@pytest.mark.parametrize("member", ["dlm-ens/A/s3", "regime/cfddem/g162_G100_mu5"])
+def test_publish_checks_ensemble_members_and_regime_points(tmp_path, member):
+    res = _runs(tmp_path, ["abc"])
+    d = res / member
+    d.mkdir(parents=True)
+    (d / "run.json").write_text(json.dumps({"git_revision": "abc-dirty", "wall_time_s": 1.0}))
+    with pytest.raises(pub.PublishError, match=f"uncommitted.*{member}"):
+        pub.publish(res, tmp_path / "dest", "full")
+    assert not (tmp_path / "dest").exists()
+
+
+def test_publish_leaves_the_smoke_runs_out_of_the_full_profile(tmp_path):
+    res = _runs(tmp_path, ["abc"])
+    d = res / "smoke" / "dlm" / "A"
+    d.mkdir(parents=True)
+    (d / "run.json").write_text(json.dumps({"git_revision": "old-dirty", "wall_time_s": 1.0}))
+    pub.publish(res, tmp_path / "dest", "full")
+    readme = (tmp_path / "dest/README.md").read_text()
+    assert "`abc` (clean)" in readme and "old-dirty" not in readme
+
+
 def test_committed_results_come_from_one_clean_revision():
     pub.check_revisions(ROOT / "docs" / "results", "full")
 

@@ -42,3 +42,29 @@ def test_convergence_target_plans_the_levels(tmp_path):
     for d in ("dlm-h8", "dlm-dt4", "cfddem-c04", "cfddem-dt2"):
         assert f"results/smoke/{d}/A/slug.csv" in out
     assert "results/smoke/bands.csv" in out and "results/smoke/convergence/dlm/A.csv" in out
+
+
+@pytest.mark.workflow
+def test_budget_levels_plan_cfddem_levels_and_no_dlm_third_level(tmp_path):
+    repo = repo_copy(tmp_path / "repo")
+    r = snakemake("-n", "--cores", "1", "--configfile", "config/convergence-budget.yaml", "--", "convergence",
+                  cwd=repo, timeout=300)
+    out = r.stdout + r.stderr
+    assert r.returncode == 0, out[-2000:]
+    for d in ("cfddem-c014", "cfddem-c010", "cfddem-dt2", "cfddem-ci40"):
+        assert f"results/{d}/A/slug.csv" in out
+    assert "dlm-h16" not in out and "dlm-dt4" not in out and "results/bands.csv" in out
+
+
+@pytest.mark.workflow
+def test_bands_of_fewer_levels_are_used_and_never_rebuilt(tmp_path):
+    """After make convergence-budget, a plain run uses results/bands.csv as it is: it must not plan the
+    configured levels it lacks (hours of dlm-h16)."""
+    repo = repo_copy(tmp_path / "repo")
+    (repo / "results").mkdir()
+    (repo / "results" / "bands.csv").write_text("simulator,case,quantity,axis\n")
+    r = snakemake("-n", "-p", "--cores", "1", "results/claims.csv", cwd=repo, timeout=300)
+    out = r.stdout + r.stderr
+    assert r.returncode == 0, out[-2000:]
+    assert "level_run" not in out and "dlm-h16" not in out and "convergence_tables" not in out
+    assert "an earlier convergence run with fewer levels" in out

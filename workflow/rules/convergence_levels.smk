@@ -1,6 +1,7 @@
 # Configuration-derived names and helpers of the convergence levels (no rules here; the rules are in
 # convergence.smk).  Reads the profile key `convergence`; uses the helpers of common.smk.
 import json
+import os
 
 CONV = PROF.get("convergence") or {}
 CONV_DEFAULT = bool(CONV.get("default_target", False))
@@ -73,8 +74,11 @@ def conv_trajectory_files():
 
 
 def conv_bands_input():
-    """<results>/bands.csv as an input where this run makes it or an earlier `make convergence` did."""
-    if CONV_SIMS and (CONV_DEFAULT or Path(f"{RES}/bands.csv").exists()):
+    """<results>/bands.csv as an input where this run makes it or an earlier `make convergence` did with
+    the configured levels (all their runs are there)."""
+    if not CONV_SIMS:
+        return []
+    if CONV_DEFAULT or (Path(f"{RES}/bands.csv").exists() and all(map(os.path.exists, conv_run_files()))):
         return [f"{RES}/bands.csv"]
     return []
 
@@ -83,6 +87,10 @@ def conv_bands_args():
     """--bands and --bands-source for the claims and report commands."""
     if conv_bands_input():
         src = f"{RES}/bands.csv (convergence levels of this profile)"
+        return f"--bands {shlex.quote(f'{RES}/bands.csv')} --bands-source {shlex.quote(src)}"
+    if CONV_SIMS and Path(f"{RES}/bands.csv").exists():
+        # made with other levels (config/convergence-budget.yaml): used as it is, never rebuilt from here
+        src = f"{RES}/bands.csv (an earlier convergence run with fewer levels than configured; its rows name them)"
         return f"--bands {shlex.quote(f'{RES}/bands.csv')} --bands-source {shlex.quote(src)}"
     committed = f"{CONV_COMMITTED}/bands.csv"
     if PROFILE == "full" and Path(workflow.basedir, committed).exists():
@@ -97,6 +105,8 @@ def conv_trajectory(sim, case):
     p = f"{RES}/convergence/{sim}/{case}.csv"
     if conv_bands_input() and p in conv_trajectory_files():
         return p, True
+    if CONV_SIMS and Path(f"{RES}/bands.csv").exists() and Path(p).exists():
+        return p, False       # an earlier convergence run with fewer levels (conv_bands_args)
     committed = f"{CONV_COMMITTED}/convergence/{sim}/{case}.csv"
     if PROFILE == "full" and Path(workflow.basedir, committed).exists():
         return committed, False
