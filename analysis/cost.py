@@ -64,7 +64,7 @@ def estimate(config: dict, profile: str, runs_dir) -> list[dict]:
                 if "set" not in lv or lv["name"] in seen:
                     continue
                 seen.add(lv["name"])
-                for case in a.get("cases") or config["cases"]:
+                for case in lv.get("cases") or a.get("cases") or config["cases"]:
                     p = Path(runs_dir) / sim / case / "run.json"
                     if not p.exists():
                         rows.append({"simulator": sim, "level": lv["name"], "case": case, "seconds": math.nan})

@@ -4,6 +4,8 @@ A *spec* per simulator (built by workflow/rules/convergence.smk from the profile
   {"simulator": "dlm", "production": "dlm",
    "axes": {"space": {"formal_order": 2, "cases": ["A", ...], "levels": ["dlm-res2", "dlm", "dlm-h16"]},
             "time":  {"formal_order": 1, "cases": [...], "levels": ["dlm", "dlm-dt2", "dlm-dt4"]}}}
+An axis may limit a level to some of its cases: "level_cases": {"dlm-res2": ["A-duct", "E"]} (a coarse
+grid that the other cases cannot run at); each case then uses the levels it has.
 Levels are run directories <results>/<level>/<case>/ (slug.csv, run.json, and metrics.json or
 particles.parquet); the production run directory is one level of every axis.  The step size of a
 level is measured from its run: the grid spacing (space; cfddem: cube root of the cell volume), the
@@ -143,6 +145,12 @@ def claim_quantities(metrics_by_case: dict) -> dict:
 # ---------------------------------------------------------------------------------------------
 # the study
 # ---------------------------------------------------------------------------------------------
+def axis_levels(a: dict, case: str) -> list[str]:
+    """The levels of axis ``a`` that ``case`` has (a level may name its cases in a["level_cases"])."""
+    only = a.get("level_cases") or {}
+    return [n for n in a["levels"] if n not in only or case in only[n]]
+
+
 def _check_spec(spec):
     for key in ("simulator", "production", "axes"):
         if key not in spec:
@@ -155,6 +163,8 @@ def _check_spec(spec):
                              f"is not one of its levels {a['levels']}")
         if len(set(a["levels"])) != len(a["levels"]):
             raise ValueError(f"convergence spec: axis {axis!r}: a level is listed twice")
+        if spec["production"] in (a.get("level_cases") or {}):
+            raise ValueError(f"convergence spec: axis {axis!r}: the production run belongs to every case")
 
 
 def study(results, spec) -> tuple[list[dict], list[dict], dict]:
@@ -172,7 +182,7 @@ def study(results, spec) -> tuple[list[dict], list[dict], dict]:
     conv_rows, per_axis = [], {}     # per_axis[(case, quantity)][axis] = (steps, values, production step)
     traj_levels = {}                 # traj_levels[case][axis] = [(step, Level)]
     for axis, a in spec["axes"].items():
-        lv = {c: [(name, level(name, c)) for name in a["levels"]] for c in a["cases"]}
+        lv = {c: [(name, level(name, c)) for name in axis_levels(a, c)] for c in a["cases"]}
         for case, runs in lv.items():
             traj_levels.setdefault(case, {})[axis] = (float(a["formal_order"]), [(L.step(axis), L) for _, L in runs])
             qs = [(name, L, quantities(L.metrics)) for name, L in runs]
@@ -184,18 +194,22 @@ def study(results, spec) -> tuple[list[dict], list[dict], dict]:
                 per_axis.setdefault((case, key), {})[axis] = (
                     [L.step(axis) for _, L, _ in qs], [q.get(key, math.nan) for _, _, q in qs],
                     level(prod, case).step(axis), a)
-        # claims at each level: every case of this axis at that level
-        by_level = [(name, {c: lv[c][k][1].metrics for c in lv}) for k, name in enumerate(a["levels"])]
-        steps = {name: {c: lv[c][k][1].step(axis) for c in lv} for k, name in enumerate(a["levels"])}
+        # claims at each level: the cases of this axis that have that level
+        have = {name: [c for c in lv if name in axis_levels(a, c)] for name in a["levels"]}
+        by_level = [(name, {c: level(name, c).metrics for c in have[name]}) for name in a["levels"]]
+        steps = {name: {c: level(name, c).step(axis) for c in have[name]} for name in a["levels"]}
         cq = [(name, claim_quantities(ms)) for name, ms in by_level]
         for (cs, key) in dict.fromkeys(k for _, q in cq for k in q):
             members = cs.split(" vs ")
             if not all(c in lv for c in members):
                 continue
-            vals = [q.get((cs, key), math.nan) for _, q in cq]
+            at = [(name, q) for name, q in cq if all(c in steps[name] for c in members)]
+            if prod not in [name for name, _ in at]:
+                continue
+            vals = [q.get((cs, key), math.nan) for _, q in at]
             # the claim's step: that of its first case (all its cases share the level's settings)
-            st = [steps[name][members[0]] for name, _ in cq]
-            for (name, _), s, v in zip(cq, st, vals):
+            st = [steps[name][members[0]] for name, _ in at]
+            for (name, _), s, v in zip(at, st, vals):
                 conv_rows.append({"simulator": sim, "case": cs, "quantity": key, "axis": axis, "level": name,
                                   "h_cm": s if axis == "space" else math.nan,
                                   "dt_s": s if axis != "space" else math.nan, "value": v})
@@ -286,12 +300,15 @@ def specs_from_config(config: dict, profile: str, results=None) -> list[dict]:
         for axis, a in conv[sim].items():
             names = [lv["name"] for lv in a["levels"]]
             acases = list(a.get("cases") or cases)
+            only = {lv["name"]: list(lv["cases"]) for lv in a["levels"] if "cases" in lv}
             if results is not None:
                 have = lambda n, c: (Path(results) / n / c / "run.json").exists()
                 acases = [c for c in acases if have(sim, c) and sum(have(n, c) for n in names) >= 2]
-                names = [n for n in names if all(have(n, c) for c in acases)] if acases else []
+                names = [n for n in names if all(have(n, c) for c in acases if c in only.get(n, [c]))] if acases else []
             if acases and len(names) >= 2:
                 axes[axis] = {"formal_order": float(a["formal_order"]), "cases": acases, "levels": names}
+                if only:
+                    axes[axis]["level_cases"] = {n: cs for n, cs in only.items() if n in names}
         specs.append({"simulator": sim, "production": sim, "cases": cases, "axes": axes})
     return specs
 

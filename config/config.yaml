@@ -107,12 +107,12 @@ profiles:
       default_target: false
       dlm:
         # d/h = 4, 8, 16; the repulsion range stays 0.0375 cm (range_h = 1.5 x 0.025 cm / h); A, B, C, D
-        # cannot run at d/h = 4 under the thesis's repulsion (second_resolution above)
+        # cannot run at d/h = 4 under the thesis's repulsion (second_resolution above): A has d/h = 8, 16
         space:
           formal_order: 2
-          cases: [A-duct, E, F, G]
+          cases: [A, A-duct, E, F, G]
           levels:
-            - {name: dlm-res2}
+            - {name: dlm-res2, cases: [A-duct, E, F, G]}
             - {name: dlm}
             - {name: dlm-h16, set: {dlm.h_cm: 0.0125, dlm.collision.range_h: 3.0}}
         # dt_max and CFL / 1, / 2, / 4

@@ -9,6 +9,7 @@ profiles:
     convergence:
       dlm:
         space:
+          cases: [A-duct, E, F, G]
           levels:
             - {name: dlm-res2}
             - {name: dlm}

@@ -211,3 +211,8 @@ $defs:
               $ref: "#/$defs/set"
               minProperties: 1
               description: the level's overrides (after the profile's); without, another rule makes the run
+            cases:
+              type: array
+              minItems: 1
+              items: {type: string}
+              description: the axis's cases that have this level (default all of them), e.g. a coarse grid some cases cannot run at

@@ -126,6 +126,38 @@ def test_band_study_recovers_orders_and_extrapolation(tmp_path):
         math.hypot(bs, bt) * t["slug_speed_cm_s"].iloc[-1] / prod, rel=0.02)
 
 
+def test_a_level_limited_to_some_cases(tmp_path):
+    """Case A lacks the coarse level (a coarse grid it cannot run at): it gets its space band from the
+    two finer levels with the assumed order, the others keep the three-level observed order, and a claim
+    between A and B uses the levels both have."""
+    _levels(tmp_path)
+    spec = copy.deepcopy(SPEC)
+    spec["axes"]["space"]["levels"] = ["dlm-hc", "dlm", "dlm-h2", "dlm-h4"]
+    spec["axes"]["space"]["level_cases"] = {"dlm-hc": ["B", "E"]}
+    for c in ("A", "B", "E"):
+        assert (tmp_path / "dlm-hc" / c).exists()
+    import shutil
+    shutil.rmtree(tmp_path / "dlm-hc" / "A")       # as if it had never run
+    run_study(tmp_path, [spec], tmp_path / "c.csv", tmp_path / "bands.csv", tmp_path / "traj")
+    b = load_bands(tmp_path / "bands.csv")
+    sp = b[(b.quantity == "slug_speed_steady_cm_s") & (b.axis == "space")].set_index("case")
+    assert int(sp.loc["A", "levels"]) == 3 and int(sp.loc["B", "levels"]) == 4
+    assert sp.loc["A", "observed_order"] == pytest.approx(2.0, rel=1e-3)
+    assert sp.loc["B", "observed_order"] == pytest.approx(2.0, rel=1e-3)
+    conv = pd.read_csv(tmp_path / "c.csv")
+    assert not ((conv.case == "A") & (conv.level == "dlm-hc")).any()
+    pair = conv[(conv.case == "B vs A") & (conv.axis == "space")]
+    assert len(pair) and set(pair["level"]) == {"dlm", "dlm-h2", "dlm-h4"}
+
+
+def test_production_level_cannot_be_limited():
+    from analysis.levels import study
+    spec = copy.deepcopy(SPEC)
+    spec["axes"]["space"]["level_cases"] = {"dlm": ["A"]}
+    with pytest.raises(ValueError, match="production run belongs to every case"):
+        study("/nonexistent", spec)
+
+
 def test_claims_get_verdicts_from_the_bands(tmp_path):
     _levels(tmp_path)
     run_study(tmp_path, [SPEC], tmp_path / "c.csv", tmp_path / "bands.csv", tmp_path / "traj")

@@ -23,6 +23,10 @@ def _with_levels(repo, levels):
     ([{"name": "dlm"}, {"name": "dlm-h8"}], "space", "no rule of this profile makes dlm-h8/A"),
     # the time axis defines dlm-dt4 again, with its own `set`
     ([{"name": "dlm"}, {"name": "dlm-dt4", "set": {"dlm.h_cm": 0.025}}], "time", "defined twice with different `set`"),
+    # a level may name its cases, within the axis's; the production run belongs to every case
+    ([{"name": "dlm-res2"}, {"name": "dlm"}, {"name": "dlm-h8", "set": {"dlm.h_cm": 0.025}, "cases": ["B"]}],
+     "space", "not a case of this axis"),
+    ([{"name": "dlm-res2"}, {"name": "dlm", "cases": ["A"]}], "space", "the production run belongs to every case"),
 ])
 def test_bad_levels_are_refused(tmp_path, levels, axis, message):
     repo = repo_copy(tmp_path / "repo")

@@ -26,16 +26,24 @@ def _other_rule_dirs(sim, case):
 
 RESERVED_DIRS = {"dlm", "cfddem", "dlm-res2", "cfddem-res2", "dlm-dt2", "dlm-hertz", "dlm-hertz-res2"}
 LEVEL_SETS = {}      # run directory name -> its `set`
-CONV_AXES = {}       # sim -> axis -> {"formal_order", "cases", "levels"}
+CONV_AXES = {}       # sim -> axis -> {"formal_order", "cases", "levels"[, "level_cases"]}
 for _sim in CONV_SIMS:
     for _axis, _a in CONV[_sim].items():
         _cases = list(_a.get("cases") or CASES)
         for _c in _cases:
             if _c not in CASES:
                 _conv_error(f"{_sim}.{_axis}.cases", _c, "not in 'cases'")
-        _names = []
+        _names, _only = [], {}
         for _lv in _a["levels"]:
             _n = _lv["name"]
+            _lcases = list(_lv.get("cases") or _cases)
+            if "cases" in _lv:
+                if _n == _sim:
+                    _conv_error(f"{_sim}.{_axis}.levels", _n, "the production run belongs to every case: no `cases`")
+                for _c in _lcases:
+                    if _c not in _cases:
+                        _conv_error(f"{_sim}.{_axis}.levels.{_n}.cases", _c, f"not a case of this axis ({', '.join(_cases)})")
+                _only[_n] = _lcases
             if "set" in _lv:
                 if _n in RESERVED_DIRS or not _n.startswith(f"{_sim}-"):
                     _conv_error(f"{_sim}.{_axis}.levels", _n, f"a level with `set` needs a name '{_sim}-<suffix>' "
@@ -44,15 +52,18 @@ for _sim in CONV_SIMS:
                     _conv_error(f"{_sim}.{_axis}.levels", _n, "defined twice with different `set`")
                 LEVEL_SETS[_n] = _lv["set"]
             else:
-                for _c in _cases:
+                for _c in _lcases:
                     if _n not in _other_rule_dirs(_sim, _c):
                         _conv_error(f"{_sim}.{_axis}.levels", _n, f"no rule of this profile makes {_n}/{_c} "
                                     "(give the level a `set`, or run that case there)")
             _names.append(_n)
         if _sim not in _names:
             _conv_error(f"{_sim}.{_axis}.levels", _names, f"the production run {_sim} must be one of the levels")
+        for _c in _cases:
+            if sum(_c in _only.get(_n, [_c]) for _n in _names) < 2:
+                _conv_error(f"{_sim}.{_axis}.cases", _c, "has fewer than two levels of this axis")
         CONV_AXES.setdefault(_sim, {})[_axis] = {"formal_order": float(_a["formal_order"]), "cases": _cases,
-                                                 "levels": _names}
+                                                 "levels": _names, **({"level_cases": _only} if _only else {})}
 
 
 def conv_specs():
@@ -63,7 +74,7 @@ def conv_run_files():
     out = []
     for s, axes in CONV_AXES.items():
         for a in axes.values():
-            out += [f for n in a["levels"] for c in a["cases"]
+            out += [f for c in a["cases"] for n in a["levels"] if c in a.get("level_cases", {}).get(n, [c])
                     for f in (f"{RES}/{n}/{c}/slug.csv", f"{RES}/{n}/{c}/run.json")]
     return sorted(set(out))
 
