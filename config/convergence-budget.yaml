@@ -1,6 +1,6 @@
 # The convergence study that fits one working session on 2 cores (make convergence-budget), laid over
 # config/config.yaml with `--configfile`: cfddem keeps all its levels (cells 0.3 / 0.2 / 0.14 / 0.1 cm,
-# CFD step / 2, coupling interval x 2: about 16 min elapsed on top of make figures), dlm keeps only the
+# CFD step / 2, coupling interval x 2: about 13 min elapsed on top of make figures), dlm keeps only the
 # two levels per axis that make figures already runs (dlm-res2 / dlm, dlm / dlm-dt2), so its bands use the
 # assumed formal orders (rows say "two levels: assumed order"). The full study: make convergence (4.9 h).
 # docs/convergence.md says which of the two made the committed docs/results/bands.csv.
