@@ -49,7 +49,7 @@ def test_convergence_target_plans_the_levels(tmp_path):
 
 
 @pytest.mark.workflow
-def test_budget_levels_plan_cfddem_levels_and_no_dlm_third_level(tmp_path):
+def test_budget_levels_plan_cfddem_levels_and_dlm_dt4_for_a_and_e_only(tmp_path):
     repo = repo_copy(tmp_path / "repo")
     r = snakemake("-n", "--cores", "1", "--configfile", "config/convergence-budget.yaml", "--", "convergence",
                   cwd=repo, timeout=300)
@@ -57,7 +57,10 @@ def test_budget_levels_plan_cfddem_levels_and_no_dlm_third_level(tmp_path):
     assert r.returncode == 0, out[-2000:]
     for d in ("cfddem-c014", "cfddem-c010", "cfddem-dt2", "cfddem-ci40"):
         assert f"results/{d}/A/slug.csv" in out
-    assert "dlm-h16" not in out and "dlm-dt4" not in out and "results/bands.csv" in out
+    assert "dlm-h16" not in out and "results/bands.csv" in out
+    # dlm's third time step only for the cases the level names
+    assert "results/dlm-dt4/A/slug.csv" in out and "results/dlm-dt4/E/slug.csv" in out
+    assert "results/dlm-dt4/F/" not in out and "results/dlm-res2/A/" not in out
 
 
 @pytest.mark.workflow
