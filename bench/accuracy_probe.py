@@ -23,18 +23,19 @@ import time
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from slugflow.case import validate  # noqa: E402
+from slugflow.case import apply_overrides, validate  # noqa: E402
 from dlm.simulation import Simulation  # noqa: E402
 
 ZICK_HOMSY = {0.027: 2.008, 0.064: 2.810, 0.125: 4.292}
 
 
 def make_case(extra=(), **kw):
+    """A validated case with no particles: keyword paths with "__" (domain__size_cm=[...]) set
+    Python values, ``extra`` strings as dlm check's --set."""
     raw = {"name": "probe", "fluid": {"viscosity_P": 1.0}, "run": {"end_time_s": 1.0},
            "particles": {"arrangement": {"type": "none"}}, "dlm": {"collision": {"model": "none"}}}
     for key, val in kw.items():
@@ -43,14 +44,7 @@ def make_case(extra=(), **kw):
         for p in parts[:-1]:
             node = node.setdefault(p, {})
         node[parts[-1]] = val
-    for item in extra:                       # "dlm.key=value" overrides
-        key, val = item.split("=", 1)
-        node = raw
-        parts = key.split(".")
-        for p in parts[:-1]:
-            node = node.setdefault(p, {})
-        node[parts[-1]] = yaml.safe_load(val)
-    return validate(raw)
+    return validate(apply_overrides(raw, extra, src="probe"))     # extra: "dlm.key=value" strings
 
 
 def array_K(c, N, dt, V=0.0, centre=(0.5, 0.5, 0.5), extra=(), tol=2e-5, max_steps=4000,

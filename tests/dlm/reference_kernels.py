@@ -3,6 +3,7 @@ the velocity (``pad_velocity``), the explicit MAC Laplacian on it and the padded
 dlm/fluid/operators.py ``advect_update_planes`` reproduces plane by plane."""
 from __future__ import annotations
 
+import numpy as np
 from numba import njit, prange
 
 from dlm.fluid.operators import ghost_source
@@ -128,4 +129,14 @@ def advect_and_update(P, walls, h, N, N_old, a_new, a_old, dt, force, u):
                     N[2, i, j, k] = n_new
                     u[2, i, j, k] = uc + f2 - dt * (a_new * n_new + a_old * N_old[2, i, j, k])
                 fz2 = gz2
+    return u
+
+
+def wall_velocity(rng, n, walls):
+    """A random velocity (3, *n) from ``rng`` with each wall-normal component zero on its first face
+    (the wall), as the MAC grid stores it."""
+    u = rng.standard_normal((3,) + tuple(n))
+    for a in range(3):
+        if walls[a]:
+            np.moveaxis(u[a], a, 0)[0] = 0.0
     return u

@@ -7,6 +7,7 @@ import pytest
 from dlm.constraint import RigidBodyConstraint
 from dlm.fluid.grid import Grid
 from dlm.geometry import sphere_volume
+from reference_kernels import wall_velocity
 
 RHO_L, RHO_P, DT = 1.0, 1.4, 1e-3
 
@@ -17,12 +18,7 @@ def setup(walls=(False, False, False), memory=True, width_h=0.0, seed=0):
     X = np.array([[0.25, 0.3, 0.3], [0.55, 0.3, 0.62], [0.4, 0.35, 0.9]])
     R = np.full(3, 0.1)
     c = RigidBodyConstraint(grid, R, width_h, memory=memory, offset_h=0.25)
-    u = rng.standard_normal((3,) + grid.n)
-    for a in range(3):
-        if walls[a]:
-            idx = [slice(None)] * 3
-            idx[a] = 0
-            u[a][tuple(idx)] = 0.0
+    u = wall_velocity(rng, grid.n, walls)
     return grid, c, X, R, u, rng
 
 

@@ -1,23 +1,16 @@
 """Verification of the DLM/FD solver against independent truths: the analytic duct-flow series,
 conservation laws, Zick & Homsy's (1982) drag on simple cubic arrays, the thesis's wall force."""
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 
-from slugflow.case import validate
 from dlm.simulation import Simulation
 from dlm.geometry import sphere_volume
 
-
-def make_case(**kw):
-    raw = {"name": "t", "fluid": {"viscosity_P": 1.0}, "run": {"end_time_s": 1.0},
-           "particles": {"arrangement": {"type": "none"}}, "dlm": {"collision": {"model": "none"}}}
-    for key, val in kw.items():
-        node = raw
-        parts = key.split("__")
-        for p in parts[:-1]:
-            node = node.setdefault(p, {})
-        node[parts[-1]] = val
-    return validate(raw)
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "bench"))
+from accuracy_probe import make_case  # noqa: E402
 
 
 # ------------------------------------------------------------------------------------------------

@@ -12,7 +12,7 @@ import scipy.sparse.linalg as spla
 from dlm.fluid.fastsolve import HelmholtzSolver, PoissonSolver
 from dlm.fluid.grid import Grid
 from dlm.fluid.operators import divergence, subtract_gradient
-from reference_kernels import laplacian_padded, pad_velocity, padded_shape
+from reference_kernels import laplacian_padded, pad_velocity, padded_shape, wall_velocity
 
 COMBOS = list(itertools.product([False, True], repeat=3))
 N = (6, 5, 7)      # odd and even sizes: catches rfft length and DST-I index slips
@@ -101,13 +101,7 @@ def test_explicit_laplacian_is_the_inverted_operator(walls):
     """The Numba stencil (used for diagnostics) is the operator the transforms invert."""
     grid = Grid(N, H, walls)
     rng = np.random.default_rng(3)
-    u = rng.standard_normal((3,) + N)
-    for a in range(3):
-        if walls[a]:
-            sl = [slice(None)] * 4
-            sl[0] = a
-            sl[a + 1] = 0
-            u[tuple(sl)] = 0.0
+    u = wall_velocity(rng, N, walls)
     P = np.zeros(padded_shape(grid))
     lap = laplacian_padded(pad_velocity(u, np.array(walls), P), np.array(walls), H, np.zeros_like(u))
     c = 0.2 * H ** 2
@@ -121,13 +115,7 @@ def test_projection_leaves_roundoff_divergence(walls):
     grid = Grid(N, H, walls)
     w = np.array(walls)
     rng = np.random.default_rng(4)
-    u = rng.standard_normal((3,) + N)
-    for a in range(3):
-        if walls[a]:
-            sl = [slice(None)] * 4
-            sl[0] = a
-            sl[a + 1] = 0
-            u[tuple(sl)] = 0.0
+    u = wall_velocity(rng, N, walls)
     div = divergence(u, w, H, np.zeros(N))
     phi = PoissonSolver(grid).solve(div)
     subtract_gradient(u, phi, w, H, 1.0)

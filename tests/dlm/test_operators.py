@@ -5,7 +5,7 @@ import pytest
 
 from dlm.fluid.grid import Grid
 from dlm.fluid.operators import advect_update_planes
-from reference_kernels import advect_and_update, pad_velocity, padded_shape
+from reference_kernels import advect_and_update, pad_velocity, padded_shape, wall_velocity
 
 
 def taylor_green(grid, plane):
@@ -120,10 +120,7 @@ def _advection_reference(P, walls, h):
 def test_advection_matches_array_reference(walls):
     grid = Grid((6, 5, 7), 0.1, walls)
     rng = np.random.default_rng(2)
-    u = rng.standard_normal((3,) + grid.n)
-    for a in range(3):
-        if walls[a]:
-            np.moveaxis(u[a], a, 0)[0] = 0.0
+    u = wall_velocity(rng, grid.n, walls)
     P = np.zeros(padded_shape(grid))
     pad_velocity(u, np.array(walls), P)
     N = np.zeros_like(u)
@@ -138,10 +135,7 @@ def test_advection_matches_array_reference(walls):
 def test_plane_ring_advection_is_bitwise_the_padded_one(walls, chunks):
     grid = Grid((9, 5, 6), 0.1, walls)
     rng = np.random.default_rng(5)
-    u = rng.standard_normal((3,) + grid.n)
-    for a in range(3):
-        if walls[a]:
-            np.moveaxis(u[a], a, 0)[0] = 0.0
+    u = wall_velocity(rng, grid.n, walls)
     N_old = rng.standard_normal(u.shape)
     f, w = np.array([1.0, -2.0, 3.0]), np.array(walls)
     P = np.zeros(padded_shape(grid))
