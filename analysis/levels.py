@@ -28,6 +28,9 @@ Outputs (analysis.convergence does the estimates):
                    run (the one level every axis shares): value_finest = its value, band_abs = the
                    root-sum-square of the axes' production bands, value_extrapolated = production + the
                    axes' corrections, convergence = the least favourable axis.
+                   axis = model_form: alternatives of a sub-model (e.g. cfddem's drag law), not
+                   refinements: band_abs = the largest distance of an alternative from the production
+                   value (model-form uncertainty), reported beside the combined band and not in it.
   trajectories/<simulator>/<case>.csv   t_s and per trajectory its production value, band per axis and
                    combined band at every common output time.
 """
@@ -50,7 +53,9 @@ BAND_COLUMNS = ["simulator", "case", "quantity", "axis", "value_finest", "value_
                 "order_used", "order_source", "safety", "notes"]
 TRAJECTORY_COLUMNS = ["com_x_cm", "com_y_cm", "com_z_cm", "vel_x_cm_s", "vel_y_cm_s", "vel_z_cm_s",
                       "slug_speed_cm_s"]
-AXES = ("space", "time", "coupling")
+MODEL = "model_form"          # alternatives of a sub-model (a drag law), not refinements: not in the combined band
+NUMERICAL_AXES = ("space", "time", "coupling")
+AXES = NUMERICAL_AXES + (MODEL,)
 COMBINED = "combined"
 
 
@@ -101,6 +106,8 @@ class Level:
             return self.dt_s
         if axis == "coupling":
             return self.dt_dem_s
+        if axis == MODEL:
+            return math.nan
         raise ValueError(f"axis {axis!r}: expected one of {AXES}")
 
 
@@ -184,7 +191,8 @@ def study(results, spec) -> tuple[list[dict], list[dict], dict]:
     for axis, a in spec["axes"].items():
         lv = {c: [(name, level(name, c)) for name in axis_levels(a, c)] for c in a["cases"]}
         for case, runs in lv.items():
-            traj_levels.setdefault(case, {})[axis] = (float(a["formal_order"]), [(L.step(axis), L) for _, L in runs])
+            if axis != MODEL:
+                traj_levels.setdefault(case, {})[axis] = (float(a["formal_order"]), [(L.step(axis), L) for _, L in runs])
             qs = [(name, L, quantities(L.metrics)) for name, L in runs]
             for name, L, q in qs:
                 for key, v in q.items():
@@ -235,6 +243,9 @@ def _rel(b, v):
 def _band_rows(sim, case, key, v_prod, axes) -> list[dict]:
     rows, prod_bands, exts, kinds, levels = [], [], [], [], []
     for axis, (steps, vals, prod_step, a) in axes.items():
+        if axis == MODEL:
+            rows.append(_model_row(sim, case, key, v_prod, vals))
+            continue
         e = estimate(steps, vals, assumed_order=float(a["formal_order"]),
                      order_max=float(a["formal_order"]) if a.get("cap_order", True) else None)
         bp = e.band_at(prod_step)
@@ -258,6 +269,19 @@ def _band_rows(sim, case, key, v_prod, axes) -> list[dict]:
                  "order_source": "rss of axes" if kinds else "none", "safety": math.nan,
                  "notes": "" if kinds else "no levels: no band"})
     return rows
+
+
+def _model_row(sim, case, key, v_prod, vals) -> dict:
+    """Model-form uncertainty: the largest distance of an alternative sub-model's value from the
+    production run's (no extrapolation, no order); reported beside the numerical band, not in it."""
+    alt = [v for v in vals if math.isfinite(v)]
+    spread = max((abs(v - v_prod) for v in alt), default=math.nan) if math.isfinite(v_prod) else math.nan
+    lo, hi = (min(alt), max(alt)) if alt else (math.nan, math.nan)
+    return {"simulator": sim, "case": case, "quantity": key, "axis": MODEL, "value_finest": v_prod,
+            "value_extrapolated": math.nan, "observed_order": math.nan, "convergence": "alternatives",
+            "levels": len(alt), "band_abs": spread, "band_rel": _rel(spread, v_prod), "value_production": v_prod,
+            "band_production_abs": spread, "order_used": math.nan, "order_source": "model spread",
+            "safety": math.nan, "notes": f"values of the alternatives {lo:.6g} to {hi:.6g}" if alt else "no alternative ran"}
 
 
 def _trajectories(run) -> pd.DataFrame:
@@ -306,7 +330,7 @@ def specs_from_config(config: dict, profile: str, results=None) -> list[dict]:
                 acases = [c for c in acases if have(sim, c) and sum(have(n, c) for n in names) >= 2]
                 names = [n for n in names if all(have(n, c) for c in acases if c in only.get(n, [c]))] if acases else []
             if acases and len(names) >= 2:
-                axes[axis] = {"formal_order": float(a["formal_order"]), "cases": acases, "levels": names}
+                axes[axis] = {"formal_order": float(a.get("formal_order", math.nan)), "cases": acases, "levels": names}
                 if only:
                     axes[axis]["level_cases"] = {n: cs for n, cs in only.items() if n in names}
         specs.append({"simulator": sim, "production": sim, "cases": cases, "axes": axes})
@@ -378,6 +402,7 @@ def band_table(bands: pd.DataFrame) -> pd.DataFrame:
     kinds of convergence of each axis."""
     rows = []
     comb = bands[bands["axis"] == "combined"]
+    has_model = bool((bands["axis"] == MODEL).any())
     for (sim, case), g in comb.groupby(["simulator", "case"], sort=False):
         if " vs " in str(case):
             continue
@@ -396,10 +421,15 @@ def band_table(bands: pd.DataFrame) -> pd.DataFrame:
                 row["convergence"] = r["convergence"]
                 row["levels"] = r["levels"]
                 ax = bands[(bands["simulator"] == sim) & (bands["case"] == case) & (bands["quantity"] == q)
-                           & (bands["axis"] != "combined")]
+                           & bands["axis"].isin(NUMERICAL_AXES)]
                 row["order per axis"] = ", ".join(
                     f"{a.axis} {a.convergence}" if a.order_source in ("spread", "exact", "none")
                     else f"{a.axis} {a.order_used:.2g} ({a.order_source})" for a in ax.itertuples()) or "-"
+                mf = bands[(bands["simulator"] == sim) & (bands["case"] == case) & (bands["quantity"] == q)
+                           & (bands["axis"] == MODEL)]
+                if has_model:
+                    row["model form (not in band)"] = (f"± {mf.iloc[0]['band_abs']:.3g} ({mf.iloc[0]['band_rel']:.1%})"
+                                                       if not mf.empty else "")
         rows.append(row)
     return pd.DataFrame(rows)
 
@@ -415,8 +445,15 @@ def bands_section(bands, bands_csv, source, rel, md_table) -> list[str]:
               "time, coupling) with the observed order from three levels (Fs = 1.25), or the assumed order from "
               "two (Fs = 3, labelled assumed); oscillatory or divergent quantities get the spread of their "
               "levels; axes combined in quadrature, about the production run (analysis/convergence.py, "
-              f"docs/convergence.md). All bands, per axis and per claim: [{Path(bands_csv).name}]({rel(bands_csv)}).\n")
+              "docs/convergence.md). Where a column *model form* appears, it is the largest change from an "
+              "alternative sub-model (cfddem: the Beetstra drag law in place of Di Felice's): model-form "
+              "uncertainty, not part of the numerical band or of the verdicts. "
+              f"All bands, per axis and per claim: [{Path(bands_csv).name}]({rel(bands_csv)}).\n")
     bt = band_table(bands)
     if not bt.empty:
+        # one key column, which a table split into groups of columns repeats
+        key = bt["simulator"].astype(str) + " " + bt["case"].astype(str)
+        bt = bt.drop(columns=["simulator", "case"])
+        bt.insert(0, "simulator case", key)
         md.append(md_table(bt) + "\n")
     return md

@@ -51,7 +51,7 @@ profiles:
     # added to the band in space (runs into <results>/dlm-dt2/<case>/); order: assumed order in dt, 1
     # (Marchuk-Yanenko operator splitting, thesis §4.6)
     second_time_step:
-      cases: [A, A-duct, E, F, G]
+      cases: [A, A-duct, B, C, D, E, F, G]
       order: 1
       set: {dlm.dt_max_s: 5.0e-4, dlm.cfl: 0.2}
     # dlm with the CFD-DEM reference's contact law (Hertz + restitution damping + Coulomb friction from the
@@ -118,7 +118,6 @@ profiles:
         # dt_max and CFL / 1, / 2, / 4
         time:
           formal_order: 1
-          cases: [A, A-duct, E, F, G]
           levels:
             - {name: dlm}
             - {name: dlm-dt2}
@@ -145,6 +144,16 @@ profiles:
           levels:
             - {name: cfddem}
             - {name: cfddem-ci40, set: {cfddem.coupling_interval: 40}}
+        # model form, apart from the numerical band: Beetstra et al. (2007) drag against the production Di Felice
+        # (1994) law, production mesh. G (10 P) with Beetstra is unstable at the production CFD step: the drag,
+        # held fixed over a coupling interval, is too stiff for its particles ("Lost atoms"); it runs at
+        # half the CFD step (same DEM step), which changes the Di Felice speeds by <= 0.06 % (docs/convergence.md)
+        model_form:
+          levels:
+            - {name: cfddem}
+            - {name: cfddem-beetstra, set: {cfddem.drag: beetstra}, cases: [A, A-duct, B, C, D, E, F]}
+            - {name: cfddem-beetstra-dt2, set: {cfddem.drag: beetstra, cfddem.dt_s: 1.0e-4, cfddem.coupling_interval: 10},
+               cases: [G]}
   smoke:
     description: pipeline check, h = R/2 = 0.05 cm, 0.03 s; event times scaled into the short run
     results: results/smoke
@@ -223,6 +232,11 @@ profiles:
           levels:
             - {name: cfddem}
             - {name: cfddem-dt2, set: {cfddem.dt_s: 1.0e-4, cfddem.coupling_interval: 10}}
+        model_form:
+          cases: [A]
+          levels:
+            - {name: cfddem}
+            - {name: cfddem-beetstra, set: {cfddem.drag: beetstra}}
 
 # regime map (workflow/rules/regime.smk, analysis/regime.py): the base case swept over gravity x
 # gradient x viscosity, every point run by each simulator of `simulators` with `--set` overrides of

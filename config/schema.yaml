@@ -182,10 +182,14 @@ $defs:
       space: {$ref: "#/$defs/convergence_axis"}
       time: {$ref: "#/$defs/convergence_axis"}
       coupling: {$ref: "#/$defs/convergence_axis"}
+      model_form:
+        $ref: "#/$defs/convergence_axis"
+        description: alternative sub-models (a `set` per level, e.g. cfddem.drag), no formal_order; their largest
+          distance from the production value is the model-form uncertainty, reported apart from the numerical band
   convergence_axis:
     type: object
     additionalProperties: false
-    required: [formal_order, levels]
+    required: [levels]
     properties:
       formal_order:
         type: number

@@ -150,6 +150,34 @@ def test_a_level_limited_to_some_cases(tmp_path):
     assert len(pair) and set(pair["level"]) == {"dlm", "dlm-h2", "dlm-h4"}
 
 
+def test_model_form_is_the_spread_of_the_alternatives_and_stays_out_of_the_band(tmp_path):
+    """An alternative sub-model whose speeds are 0.9 x and 1.05 x the production run's: the model-form
+    row is 10 % of the production value, the combined numerical band is the one without it."""
+    _levels(tmp_path)
+    for name, f in (("dlm-alt1", 0.9), ("dlm-alt2", 1.05)):
+        for c in ("A", "B", "E"):
+            base = {"A": (1.0, 2.0, 3.0), "B": (2.0, 3.0, 5.0), "E": (0.5, 0.8, 1.0)}[c]
+            g = f * (1 + K_H * H0 ** 2) * (1 + L_DT * DT0)
+            write_run(tmp_path / name / c, _case(c, H0, DT0), layer_speeds=[g * u for u in base],
+                      layer_rises=(0.0, 0.01 * g, 0.03 * g), tau=0.03, simulator="dlm")
+    spec = copy.deepcopy(SPEC)
+    spec["axes"]["model_form"] = {"formal_order": math.nan, "cases": ["A", "B", "E"],
+                                  "levels": ["dlm", "dlm-alt1", "dlm-alt2"]}
+    run_study(tmp_path, [SPEC], tmp_path / "c0.csv", tmp_path / "b0.csv", tmp_path / "t0")
+    run_study(tmp_path, [spec], tmp_path / "c.csv", tmp_path / "b.csv", tmp_path / "t")
+    b0, b = load_bands(tmp_path / "b0.csv"), load_bands(tmp_path / "b.csv")
+    q = (b.case == "E") & (b.quantity == "slug_speed_steady_cm_s")
+    mf = b[q & (b.axis == "model_form")].iloc[0]
+    assert mf["band_rel"] == pytest.approx(0.10, rel=1e-6) and mf["convergence"] == "alternatives"
+    assert int(mf["levels"]) == 3 and math.isnan(mf["value_extrapolated"])
+    comb = lambda t: t[(t.case == "E") & (t.quantity == "slug_speed_steady_cm_s") & (t.axis == "combined")].iloc[0]
+    assert comb(b)["band_abs"] == comb(b0)["band_abs"] and comb(b)["levels"] == comb(b0)["levels"]
+    assert (pd.read_csv(tmp_path / "c.csv").axis == "model_form").any()
+    from analysis.levels import band_table
+    row = band_table(b).set_index(["simulator", "case"]).loc[("dlm", "E")]
+    assert row["model form (not in band)"].endswith("(10.0%)") and "model_form" not in row["order per axis"]
+
+
 def test_production_level_cannot_be_limited():
     from analysis.levels import study
     spec = copy.deepcopy(SPEC)

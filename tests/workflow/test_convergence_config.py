@@ -49,18 +49,37 @@ def test_convergence_target_plans_the_levels(tmp_path):
 
 
 @pytest.mark.workflow
-def test_budget_levels_plan_cfddem_levels_and_dlm_dt4_for_a_and_e_only(tmp_path):
+def test_budget_levels_plan_every_level_but_the_ones_a_case_cannot_run(tmp_path):
     repo = repo_copy(tmp_path / "repo")
     r = snakemake("-n", "--cores", "1", "--configfile", "config/convergence-budget.yaml", "--", "convergence",
                   cwd=repo, timeout=300)
     out = r.stdout + r.stderr
     assert r.returncode == 0, out[-2000:]
-    for d in ("cfddem-c014", "cfddem-c010", "cfddem-dt2", "cfddem-ci40"):
-        assert f"results/{d}/A/slug.csv" in out
-    assert "dlm-h16" not in out and "results/bands.csv" in out
-    # dlm's third time step only for the cases the level names
-    assert "results/dlm-dt4/A/slug.csv" in out and "results/dlm-dt4/E/slug.csv" in out
-    assert "results/dlm-dt4/F/" not in out and "results/dlm-res2/A/" not in out
+    for d in ("cfddem-c014", "cfddem-c010", "cfddem-dt2", "cfddem-ci40", "cfddem-beetstra", "dlm-dt4", "dlm-h16"):
+        assert f"results/{d}/E/slug.csv" in out
+    assert "results/bands.csv" in out
+    # A has no d/h = 4 or 16 in the budget; G no Beetstra run; dlm's time axis is A, A-duct, E, F, G only
+    assert "results/dlm-h16/A/" not in out and "results/dlm-res2/A/" not in out
+    assert "results/cfddem-beetstra/G/" not in out and "results/dlm-dt4/B/" not in out
+    assert "results/cfddem-beetstra-dt2/G/slug.csv" in out     # G's Beetstra run at half the CFD step
+
+
+@pytest.mark.workflow
+@pytest.mark.parametrize("axis, extra, message", [
+    ("model_form", {"formal_order": 1}, "formal_order belongs to the numerical axes"),
+    ("space", {"formal_order": None}, "formal_order belongs to the numerical axes"),
+])
+def test_formal_order_only_on_numerical_axes(tmp_path, axis, extra, message):
+    repo = repo_copy(tmp_path / "repo")
+    cfg_path = repo / "config" / "config.yaml"
+    cfg = yaml.safe_load(cfg_path.read_text())
+    conv = cfg["profiles"]["smoke"]["convergence"]["cfddem"]
+    conv[axis].update(extra)
+    conv[axis] = {k: v for k, v in conv[axis].items() if v is not None}
+    cfg_path.write_text(yaml.safe_dump(cfg, sort_keys=False))
+    r = snakemake("-n", "--cores", "1", "--config", "profile=smoke", cwd=repo, timeout=300)
+    out = r.stdout + r.stderr
+    assert r.returncode != 0 and f"profiles.smoke.convergence.cfddem.{axis}" in out and message in out, out[-1500:]
 
 
 @pytest.mark.workflow

@@ -178,7 +178,11 @@ def check_smoke_outputs(repo: Path, simulator_label: str):
     comb = bands[(bands["axis"] == "combined") & (bands["case"] == "A") & (bands["quantity"] == "slug_speed_steady_cm_s")]
     assert set(comb["simulator"]) == {"dlm"} | ({"cfddem"} if "cfddem" in SIMULATORS else set())
     assert (comb["band_abs"] >= 0).all() and set(bands["convergence"]) <= {
-        "monotone", "oscillatory", "divergent", "unobserved", "single level"}
+        "monotone", "oscillatory", "divergent", "unobserved", "single level", "alternatives"}
+    if "cfddem" in SIMULATORS:     # model form (smoke: Beetstra drag for case A), beside the band
+        mf = bands[(bands["axis"] == "model_form") & (bands["case"] == "A")
+                   & (bands["quantity"] == "slug_speed_steady_cm_s")]
+        assert list(mf["simulator"]) == ["cfddem"] and mf["band_abs"].iloc[0] > 0
     assert (res / "convergence" / "dlm" / "A.csv").exists()
     assert {"band", "verdict", "verdict_cfddem"} <= set(claims.columns) or "cfddem" not in SIMULATORS
     assert set(claims["verdict"]) <= {"holds", "fails", "undecided"}

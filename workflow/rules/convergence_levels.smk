@@ -62,7 +62,10 @@ for _sim in CONV_SIMS:
         for _c in _cases:
             if sum(_c in _only.get(_n, [_c]) for _n in _names) < 2:
                 _conv_error(f"{_sim}.{_axis}.cases", _c, "has fewer than two levels of this axis")
-        CONV_AXES.setdefault(_sim, {})[_axis] = {"formal_order": float(_a["formal_order"]), "cases": _cases,
+        if (_axis == "model_form") != ("formal_order" not in _a):
+            _conv_error(f"{_sim}.{_axis}", _a.get("formal_order"), "formal_order belongs to the numerical axes "
+                        "(space, time, coupling) and to them all; model_form compares alternatives")
+        CONV_AXES.setdefault(_sim, {})[_axis] = {"formal_order": float(_a.get("formal_order", "nan")), "cases": _cases,
                                                  "levels": _names, **({"level_cases": _only} if _only else {})}
 
 
@@ -81,7 +84,7 @@ def conv_run_files():
 
 def conv_trajectory_files():
     return sorted({f"{RES}/convergence/{s}/{c}.csv" for s, axes in CONV_AXES.items()
-                   for a in axes.values() for c in a["cases"]})
+                   for x, a in axes.items() if x != "model_form" for c in a["cases"]})
 
 
 def conv_bands_input():
