@@ -15,7 +15,7 @@ convergence: setup    ## convergence levels of the full profile (about 2 h on 2 
 	$(SNAKE) --cores 2 convergence
 	$(SNAKE) --cores 2
 
-convergence-budget: setup  ## every convergence level but dlm's d/h = 16 of A, F and dt/4 of B, C, D (config/convergence-budget.yaml; docs/convergence.md gives its time), then the report with their bands
+convergence-budget: setup  ## every convergence level but dlm's dt/4 of B, C, D (config/convergence-budget.yaml; docs/convergence.md gives its time), then the report with their bands
 	$(SNAKE) --cores 2 --configfile config/convergence-budget.yaml -- convergence
 	$(SNAKE) --cores 2 --configfile config/convergence-budget.yaml
 

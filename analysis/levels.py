@@ -186,7 +186,7 @@ def study(results, spec) -> tuple[list[dict], list[dict], dict]:
             cache[name, case] = Level(results / name / case)
         return cache[name, case]
 
-    conv_rows, per_axis = [], {}     # per_axis[(case, quantity)][axis] = (steps, values, production step)
+    conv_rows, per_axis = [], {}     # per_axis[(case, quantity)][axis] = (steps, values, production step, spec, dts)
     traj_levels = {}                 # traj_levels[case][axis] = [(step, Level)]
     for axis, a in spec["axes"].items():
         lv = {c: [(name, level(name, c)) for name in axis_levels(a, c)] for c in a["cases"]}
@@ -201,7 +201,7 @@ def study(results, spec) -> tuple[list[dict], list[dict], dict]:
             for key in dict.fromkeys(k for _, _, q in qs for k in q):
                 per_axis.setdefault((case, key), {})[axis] = (
                     [L.step(axis) for _, L, _ in qs], [q.get(key, math.nan) for _, _, q in qs],
-                    level(prod, case).step(axis), a)
+                    level(prod, case).step(axis), a, [L.dt_s for _, L, _ in qs])
         # claims at each level: the cases of this axis that have that level
         have = {name: [c for c in lv if name in axis_levels(a, c)] for name in a["levels"]}
         by_level = [(name, {c: level(name, c).metrics for c in have[name]}) for name in a["levels"]]
@@ -221,7 +221,8 @@ def study(results, spec) -> tuple[list[dict], list[dict], dict]:
                 conv_rows.append({"simulator": sim, "case": cs, "quantity": key, "axis": axis, "level": name,
                                   "h_cm": s if axis == "space" else math.nan,
                                   "dt_s": s if axis != "space" else math.nan, "value": v})
-            per_axis.setdefault((cs, key), {})[axis] = (st, vals, steps[prod][members[0]], a)
+            per_axis.setdefault((cs, key), {})[axis] = (st, vals, steps[prod][members[0]], a,
+                                                        [level(name, members[0]).dt_s for name, _ in at])
     # production values of every case and claim, also where no axis has levels
     prod_q = {}
     for c in cases:
@@ -240,12 +241,39 @@ def _rel(b, v):
     return abs(b / v) if v and math.isfinite(v) and math.isfinite(b) else math.nan
 
 
+def _time_model(axes, v_prod):
+    """(phi0, order, dt_prod) of the time axis' error model phi = phi0 + C dt^p, or None where it has
+    none (a single level, or an oscillatory or divergent series: no order)."""
+    if "time" not in axes or not math.isfinite(v_prod):
+        return None
+    steps, vals, prod_step, a, _ = axes["time"]
+    e = estimate(steps, vals, assumed_order=float(a["formal_order"]), order_max=float(a["formal_order"]))
+    if e.order_source not in ("observed", "capped", "assumed") or not (math.isfinite(e.extrapolated)
+                                                                      and prod_step > 0):
+        return None
+    return e.extrapolated, e.order, prod_step
+
+
+def _at_production_step(vals, dts, model, v_prod):
+    """Space levels moved to the production run's time step with the time axis' model (the additive
+    error model the combination assumes): v_k - (v_prod - phi0) ((dt_k / dt_prod)^p - 1)."""
+    phi0, p, dt0 = model
+    return [v - (v_prod - phi0) * ((dt / dt0) ** p - 1.0) if math.isfinite(dt) and dt > 0 else math.nan
+            for v, dt in zip(vals, dts)]
+
+
 def _band_rows(sim, case, key, v_prod, axes) -> list[dict]:
     rows, prod_bands, exts, kinds, levels = [], [], [], [], []
-    for axis, (steps, vals, prod_step, a) in axes.items():
+    tmodel = _time_model(axes, v_prod)
+    for axis, (steps, vals, prod_step, a, dts) in axes.items():
         if axis == MODEL:
             rows.append(_model_row(sim, case, key, v_prod, vals))
             continue
+        moved = ""
+        if axis == "space" and tmodel and any(math.isfinite(d) and abs(d / tmodel[2] - 1) > 1e-6 for d in dts):
+            vals = _at_production_step(vals, dts, tmodel, v_prod)
+            moved = (f"levels moved to the production time step ({tmodel[2]:.3g} s) with the time axis' "
+                     f"model (order {tmodel[1]:.2g}): their steps differ (CFL limit)")
         e = estimate(steps, vals, assumed_order=float(a["formal_order"]),
                      order_max=float(a["formal_order"]) if a.get("cap_order", True) else None)
         bp = e.band_at(prod_step)
@@ -258,7 +286,8 @@ def _band_rows(sim, case, key, v_prod, axes) -> list[dict]:
                      "observed_order": e.observed_order, "convergence": e.convergence, "levels": e.levels,
                      "band_abs": e.band, "band_rel": _rel(e.band, e.finest if e.values else math.nan),
                      "value_production": v_prod, "band_production_abs": bp, "order_used": e.order,
-                     "order_source": e.order_source, "safety": e.safety, "notes": "; ".join(e.notes)})
+                     "order_source": e.order_source, "safety": e.safety,
+                     "notes": "; ".join(e.notes + ([moved] if moved else []))})
     band = combine(prod_bands) if prod_bands else math.nan
     ext = combined_extrapolation(v_prod, exts) if exts and math.isfinite(v_prod) else math.nan
     rows.append({"simulator": sim, "case": case, "quantity": key, "axis": COMBINED, "value_finest": v_prod,

@@ -178,6 +178,36 @@ def test_model_form_is_the_spread_of_the_alternatives_and_stays_out_of_the_band(
     assert row["model form (not in band)"].endswith("(10.0%)") and "model_form" not in row["order per axis"]
 
 
+def test_space_levels_at_other_time_steps_are_moved_to_the_production_step(tmp_path):
+    """dlm's space levels follow the CFL limit, so a finer grid also takes smaller steps. With additive
+    errors u (1 + K h^2 + L dt) and the space levels at dt proportional to h, the raw space series mixes
+    both errors; moved to the production step with the time axis' own fit it has order 2 exactly, and
+    the combined extrapolation recovers u."""
+    base = {"A": (1.0, 2.0, 3.0)}["A"]
+    levels = {"dlm": (H0, DT0), "dlm-hc": (2 * H0, 2 * DT0), "dlm-h2": (H0 / 2, DT0 / 2),
+              "dlm-dt2": (H0, DT0 / 2), "dlm-dt4": (H0, DT0 / 4)}
+    for name, (h, dt) in levels.items():
+        f = 1 + K_H * h ** 2 + L_DT * dt
+        write_run(tmp_path / name / "A", _case("A", h, dt), layer_speeds=[f * u for u in base],
+                  layer_rises=(0.0, 0.01 * f, 0.03 * f), tau=0.03, simulator="dlm")
+    spec = {"simulator": "dlm", "production": "dlm", "cases": ["A"],
+            "axes": {"space": {"formal_order": 2, "cases": ["A"], "levels": ["dlm-hc", "dlm", "dlm-h2"]},
+                     "time": {"formal_order": 1, "cases": ["A"], "levels": ["dlm", "dlm-dt2", "dlm-dt4"]}}}
+    run_study(tmp_path, [spec], tmp_path / "c.csv", tmp_path / "b.csv", tmp_path / "t")
+    b = load_bands(tmp_path / "b.csv")
+    u = b[(b.case == "A") & (b.quantity == "slug_speed_steady_cm_s")].set_index("axis")
+    assert u.loc["time", "observed_order"] == pytest.approx(1.0, rel=1e-4)
+    assert u.loc["space", "observed_order"] == pytest.approx(2.0, rel=1e-4)
+    assert u.loc["space", "convergence"] == "monotone" and "moved to the production time step" in u.loc["space", "notes"]
+    prod = u.loc["combined", "value_production"]
+    u_inf = prod / (1 + K_H * H0 ** 2 + L_DT * DT0)
+    assert u.loc["combined", "value_extrapolated"] == pytest.approx(u_inf, rel=1e-4)
+    # the raw values stay in convergence.csv, as measured
+    conv = pd.read_csv(tmp_path / "c.csv")
+    raw = conv[(conv.axis == "space") & (conv.level == "dlm-h2") & (conv.quantity == "slug_speed_steady_cm_s")]
+    assert raw["value"].iloc[0] == pytest.approx(u_inf * (1 + K_H * H0 ** 2 / 4 + L_DT * DT0 / 2), rel=1e-3)
+
+
 def test_production_level_cannot_be_limited():
     from analysis.levels import study
     spec = copy.deepcopy(SPEC)

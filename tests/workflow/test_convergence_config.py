@@ -58,8 +58,8 @@ def test_budget_levels_plan_every_level_but_the_ones_a_case_cannot_run(tmp_path)
     for d in ("cfddem-c014", "cfddem-c010", "cfddem-dt2", "cfddem-ci40", "cfddem-beetstra", "dlm-dt4", "dlm-h16"):
         assert f"results/{d}/E/slug.csv" in out
     assert "results/bands.csv" in out
-    # A has no d/h = 4 or 16 in the budget; G no Beetstra run; dlm's time axis is A, A-duct, E, F, G only
-    assert "results/dlm-h16/A/" not in out and "results/dlm-res2/A/" not in out
+    # A has no d/h = 4 (it runs away there); G no Beetstra run at the production step; B, C, D no dt / 4
+    assert "results/dlm-h16/A/slug.csv" in out and "results/dlm-res2/A/" not in out
     assert "results/cfddem-beetstra/G/" not in out and "results/dlm-dt4/B/" not in out
     assert "results/cfddem-beetstra-dt2/G/slug.csv" in out     # G's Beetstra run at half the CFD step
 
