@@ -241,15 +241,17 @@ def _rel(b, v):
     return abs(b / v) if v and math.isfinite(v) and math.isfinite(b) else math.nan
 
 
-def _time_model(axes, v_prod):
-    """(phi0, order, dt_prod) of the time axis' error model phi = phi0 + C dt^p, or None where it has
-    none (a single level, or an oscillatory or divergent series: no order)."""
-    if "time" not in axes or not math.isfinite(v_prod):
-        return None
-    steps, vals, prod_step, a, _ = axes["time"]
-    e = estimate(steps, vals, assumed_order=float(a["formal_order"]), order_max=float(a["formal_order"]))
-    if e.order_source not in ("observed", "capped", "assumed") or not (math.isfinite(e.extrapolated)
-                                                                      and prod_step > 0):
+def _estimate(steps, vals, a):
+    """The estimate of one numerical axis (spec ``a``: its formal order, and whether it caps)."""
+    return estimate(steps, vals, assumed_order=float(a["formal_order"]),
+                    order_max=float(a["formal_order"]) if a.get("cap_order", True) else None)
+
+
+def _time_model(e, prod_step, v_prod):
+    """(phi0, order, dt_prod) of the time axis' error model phi = phi0 + C dt^p from its estimate
+    ``e``, or None where it has none (a single level, or an oscillatory or divergent series)."""
+    if e.order_source not in ("observed", "capped", "assumed") or not (
+            math.isfinite(e.extrapolated) and math.isfinite(v_prod) and prod_step > 0):
         return None
     return e.extrapolated, e.order, prod_step
 
@@ -264,7 +266,11 @@ def _at_production_step(vals, dts, model, v_prod):
 
 def _band_rows(sim, case, key, v_prod, axes) -> list[dict]:
     rows, prod_bands, exts, kinds, levels = [], [], [], [], []
-    tmodel = _time_model(axes, v_prod)
+    est = {}                  # the time axis first: the space levels are moved with its model
+    if "time" in axes:
+        steps, vals, prod_step, a, _ = axes["time"]
+        est["time"] = _estimate(steps, vals, a)
+    tmodel = _time_model(est["time"], axes["time"][2], v_prod) if "time" in est else None
     for axis, (steps, vals, prod_step, a, dts) in axes.items():
         if axis == MODEL:
             rows.append(_model_row(sim, case, key, v_prod, vals))
@@ -274,8 +280,7 @@ def _band_rows(sim, case, key, v_prod, axes) -> list[dict]:
             vals = _at_production_step(vals, dts, tmodel, v_prod)
             moved = (f"levels moved to the production time step ({tmodel[2]:.3g} s) with the time axis' "
                      f"model (order {tmodel[1]:.2g}): their steps differ (CFL limit)")
-        e = estimate(steps, vals, assumed_order=float(a["formal_order"]),
-                     order_max=float(a["formal_order"]) if a.get("cap_order", True) else None)
+        e = est.get(axis) or _estimate(steps, vals, a)
         bp = e.band_at(prod_step)
         prod_bands.append(bp)
         exts.append(e.extrapolated)
@@ -449,14 +454,13 @@ def band_table(bands: pd.DataFrame) -> pd.DataFrame:
                 row["≤ 10 %"] = ("yes" if r["band_rel"] <= 0.10 else "no") if math.isfinite(r["band_rel"]) else ""
                 row["convergence"] = r["convergence"]
                 row["levels"] = r["levels"]
-                ax = bands[(bands["simulator"] == sim) & (bands["case"] == case) & (bands["quantity"] == q)
-                           & bands["axis"].isin(NUMERICAL_AXES)]
+                own = bands[(bands["simulator"] == sim) & (bands["case"] == case) & (bands["quantity"] == q)]
+                ax = own[own["axis"].isin(NUMERICAL_AXES)]
                 row["order per axis"] = ", ".join(
                     f"{a.axis} {a.convergence}" if a.order_source in ("spread", "exact", "none")
                     else f"{a.axis} {a.order_used:.2g} ({a.order_source})" for a in ax.itertuples()) or "-"
-                mf = bands[(bands["simulator"] == sim) & (bands["case"] == case) & (bands["quantity"] == q)
-                           & (bands["axis"] == MODEL)]
                 if has_model:
+                    mf = own[own["axis"] == MODEL]
                     row["model form (not in band)"] = (f"± {mf.iloc[0]['band_abs']:.3g} ({mf.iloc[0]['band_rel']:.1%})"
                                                        if not mf.empty else "")
         rows.append(row)
