@@ -11,9 +11,12 @@ Step n -> n+1 (dt adaptive from a CFL number):
   3. pressure projection, one fast direct Poisson solve: div u = 0 to round-off (eq. 27);
      p^{n+1} = p^n + rho phi / dt (incremental, the default) or rho phi / dt (thesis)
   4. particle predictor with K collision sub-steps (eq. 29): U^{n+1/2}, X^{n+1/2}
-  5. rigid-body constraint in closed form at X^{n+1/2} (eq. 30 with the L2 inner product,
+  5. (dlm.coupling_iterations > 0) implicit coupling, coupling.py: GMRES on a footprint forcing g
+     whose response through the viscous step and the projection leaves nothing for step 6 to
+     correct; u += P H g (off by default: docs/scheme.md, section 5)
+  6. rigid-body constraint in closed form at X^{n+1/2} (eq. 30 with the L2 inner product,
      constraint.py): U^{n+1}, w^{n+1}, and u^{n+1} = U + w x r inside the particles
-  6. positions: X^{n+1} = X^n + dt (U^n + U^{n+1})/2.  The thesis's eq. 31 (option 'thesis') adds
+  7. positions: X^{n+1} = X^n + dt (U^n + U^{n+1})/2.  The thesis's eq. 31 (option 'thesis') adds
      F' dt^2 / (2 m_e) on top, although U^{n+1} already carries the collision impulse: a sphere
      resting on a wall then has X fixed but U = -F' dt/(2 m_e) != 0 (-0.18 cm/s measured for
      rho_p = 1.1, dt = 5e-4 s), which drives a spurious steady flow through the constraint.
@@ -39,6 +42,7 @@ from slugflow import runio
 from slugflow.case import flow_axis, particle_positions
 
 from .constraint import RigidBodyConstraint
+from .coupling import ImplicitCoupling
 from .forcing import Forcing
 from .fluid import operators as ops
 from .fluid.fastsolve import HelmholtzSolver, PoissonSolver
@@ -47,7 +51,7 @@ from .geometry import indicator_field, sphere_volume
 from .parts import Contact, Domain, TimeStepController
 from .timescheme import make_scheme
 
-SUBSTEPS = ("advection", "viscous", "projection", "predictor", "constraint", "positions")
+SUBSTEPS = ("advection", "viscous", "projection", "predictor", "coupling", "constraint", "positions")
 
 
 class Prediction(NamedTuple):
@@ -121,6 +125,9 @@ class Simulation:
                                               memory_frame=case["dlm"]["multiplier_memory_frame"],
                                               extrapolate=self._extrapolated(case),
                                               footprint=case["dlm"]["footprint"])
+        iters = case["dlm"]["coupling_iterations"]
+        self.coupling = ImplicitCoupling(g, self.helmholtz, self.poisson, self.constraint, iters,
+                                         case["dlm"]["coupling_tolerance"]) if iters else None
         self.t = 0.0
         self.step_count = 0
         self.timers = dict.fromkeys(SUBSTEPS, 0.0)
@@ -154,7 +161,7 @@ class Simulation:
         return self.time_step.limit(umax)
 
     def step(self, dt, measure_div=False):
-        """Advance by dt: the sub-steps 1-6 of the module docstring, each timed (SUBSTEPS).  With
+        """Advance by dt: the sub-steps 1-7 of the module docstring, each timed (SUBSTEPS).  With
         measure_div, record max|div u| right after the projection."""
         tm = time.perf_counter
         t0 = tm()
@@ -167,13 +174,15 @@ class Simulation:
         if len(self.X):
             half = self._move_particles(dt)
             t4 = tm()
-            U_new, W_new = self._constrain(dt, half)
+            self._couple(dt, half)
             t5 = tm()
+            U_new, W_new = self._constrain(dt, half)
+            t6 = tm()
             self._update_positions(dt, half, U_new, W_new)
         else:
-            t4 = t5 = tm()
-        t6 = tm()
-        for name, a, b in zip(SUBSTEPS, (t0, t1, t2, t3, t4, t5), (t1, t2, t3, t4, t5, t6)):
+            t4 = t5 = t6 = tm()
+        t7 = tm()
+        for name, a, b in zip(SUBSTEPS, (t0, t1, t2, t3, t4, t5, t6), (t1, t2, t3, t4, t5, t6, t7)):
             self.timers[name] += b - a
         self.t += dt
         self.step_count += 1
@@ -224,14 +233,20 @@ class Simulation:
                                                             m_excess, dt, K, self.free)
         return Prediction(rho_p, m_excess, U_half, X_half, W_half)
 
+    def _couple(self, dt, half):
+        """5. implicit coupling (dlm.coupling_iterations; coupling.py)."""
+        if self.coupling is not None:
+            self.coupling.correct(self.u, self.p, half.X, half.U, half.W, half.rho_p, self.rho_l,
+                                  self.free, self.U_set, dt, self.forcing.viscosity / self.rho_l)
+
     def _constrain(self, dt, half):
-        """5. rigid-body constraint at X^{n+1/2} (eq. 30): U^{n+1}, W^{n+1}, u inside the particles."""
+        """6. rigid-body constraint at X^{n+1/2} (eq. 30): U^{n+1}, W^{n+1}, u inside the particles."""
         U_new, W_new, self.impulse = self.constraint.apply(
             self.u, half.X, half.U, half.W, half.rho_p, self.rho_l, self.free, self.U_set, dt)
         return U_new, W_new
 
     def _update_positions(self, dt, half, U_new, W_new):
-        """6. positions X^{n+1} (trapezoid, or the thesis's eq. 31)."""
+        """7. positions X^{n+1} (trapezoid, or the thesis's eq. 31)."""
         if self.contact.position_update == "thesis":
             X_new = self.contact.model.thesis_positions(self.X, self.U, U_new, self.R, half.m_excess,
                                                         dt, self.contact.substeps, self.free)

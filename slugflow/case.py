@@ -134,6 +134,11 @@ SCHEMA = {
         "multiplier_memory_frame": F("str", default="body", choices=("body", "grid"),
                                      doc="body: the stored multipliers move with the particle; grid: "
                                          "they stay at their grid points (frame-dependent; docs/scheme.md)"),
+        "coupling_iterations": F("int", default=0, unit="-", nonneg=True,
+                                 doc="GMRES iterations of the implicit coupling per step; 0 = off "
+                                     "(dlm/coupling.py, docs/scheme.md)"),
+        "coupling_tolerance": F("float", default=1.0e-3, unit="-", positive=True,
+                                doc="the coupling stops once its residual has fallen by this factor"),
         "collision": {
             # thesis: eqs 12-13 repulsion; hertz: the matched contact law of the CFD-DEM reference
             # (contact: section; dlm/particles/hertz.py); none: no collision force
@@ -531,6 +536,12 @@ def _check_run(src, case):
     off = case["dlm"]["footprint_offset_h"]
     if not -1.0 <= off <= 2.0:
         _fail(src, "dlm.footprint_offset_h", off, "h", "must be in [-1, 2] (footprint radius R + offset h)")
+    if case["dlm"]["coupling_iterations"] and not case["dlm"]["multiplier_memory"]:
+        _fail(src, "dlm.coupling_iterations", case["dlm"]["coupling_iterations"], "",
+              "the implicit coupling stores its forcing with the multipliers; needs dlm.multiplier_memory: true")
+    if not case["dlm"]["coupling_tolerance"] < 1:
+        _fail(src, "dlm.coupling_tolerance", case["dlm"]["coupling_tolerance"], "",
+              "must be below 1 (the factor by which the coupling's residual falls)")
     if case["dlm"]["dt_min_s"] > case["dlm"]["dt_max_s"]:
         _fail(src, "dlm.dt_min_s", case["dlm"]["dt_min_s"], "s",
               f"above dlm.dt_max_s = {case['dlm']['dt_max_s']} s")

@@ -14,7 +14,7 @@ from slugflow.case import load_case
 
 CASE_A = Path(__file__).resolve().parents[2] / "cases" / "A.yaml"
 SMALL = ["dlm.h_cm=0.1", "dlm.threads=1"]
-ORDER = ["_advect", "_viscous", "_project", "_move_particles", "_constrain", "_update_positions"]
+ORDER = ["_advect", "_viscous", "_project", "_move_particles", "_couple", "_constrain", "_update_positions"]
 
 
 def small_case(extra=()):
