@@ -14,8 +14,8 @@ where (U, W) is the closed form's rigid motion (constraint.solve_rigid_velocitie
 velocity v and the multipliers charged to the particle (the stored ones plus g / dt).  R is affine
 in (v, g); GMRES (Saad & Schultz 1986) on it needs one product per iteration, and each product is
 one Helmholtz solve per component and one Poisson solve (P H g), i.e. the solves of one step.
-The fluid then gets u += P H g, the pressure p += rho phi_g / dt, and the stored multipliers
-g / dt; the closed form that follows is unchanged (and its correction, with a converged g, zero).
+The fluid then gets u += P H g, the pressure p += rho phi_g / dt (the rotational scheme's
+- mu div term of this correction is left out), and the stored multipliers g / dt; the closed form that follows is unchanged (and its correction, with a converged g, zero).
 For fixed particles the system is  chi P H chi^T g = R0, symmetric positive semi-definite on a
 periodic grid; a free particle's rigid response makes it non-symmetric, hence GMRES.
 """
@@ -115,7 +115,7 @@ class ImplicitCoupling:
         """(U + W x r)_c at every point for the particles' 6-vectors x."""
         return np.einsum("eq,eq->e", self.J, x[self.part])
 
-    def _linear(self, ve, g, dt):
+    def _linear(self, ve, g):
         """The linear part of R: phi (J x - ve), x the rigid response to fluid ve and charge g/dt."""
         rhs = self._moments(self.rho_l * self.h3 * (self.phi * ve - g))
         x = np.einsum("pqs,ps->pq", self.M_inv, rhs)          # zero rows for held particles
@@ -188,7 +188,7 @@ class ImplicitCoupling:
             f, ph = self._response(V[k], nu, dt)
             fields.append(f)
             phis.append(ph)
-            w = -self._linear(self._gather(f), V[k], dt)
+            w = -self._linear(self._gather(f), V[k])
             for i in range(k + 1):                         # modified Gram-Schmidt
                 Hm[i, k] = float(w @ V[i])
                 w = w - Hm[i, k] * V[i]
