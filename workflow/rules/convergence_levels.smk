@@ -3,6 +3,8 @@
 import json
 import os
 
+from analysis.levels import MODEL        # the model-form axis: alternatives, not refinements
+
 CONV = PROF.get("convergence") or {}
 CONV_DEFAULT = bool(CONV.get("default_target", False))
 CONV_SIMS = [s for s in SIMULATORS if s in CONV]
@@ -62,9 +64,9 @@ for _sim in CONV_SIMS:
         for _c in _cases:
             if sum(_c in _only.get(_n, [_c]) for _n in _names) < 2:
                 _conv_error(f"{_sim}.{_axis}.cases", _c, "has fewer than two levels of this axis")
-        if (_axis == "model_form") != ("formal_order" not in _a):
+        if (_axis == MODEL) != ("formal_order" not in _a):
             _conv_error(f"{_sim}.{_axis}", _a.get("formal_order"), "formal_order belongs to the numerical axes "
-                        "(space, time, coupling) and to them all; model_form compares alternatives")
+                        f"(space, time, coupling) and to them all; {MODEL} compares alternatives")
         CONV_AXES.setdefault(_sim, {})[_axis] = {"formal_order": float(_a.get("formal_order", "nan")), "cases": _cases,
                                                  "levels": _names, **({"level_cases": _only} if _only else {})}
 
@@ -84,7 +86,7 @@ def conv_run_files():
 
 def conv_trajectory_files():
     return sorted({f"{RES}/convergence/{s}/{c}.csv" for s, axes in CONV_AXES.items()
-                   for x, a in axes.items() if x != "model_form" for c in a["cases"]})
+                   for x, a in axes.items() if x != MODEL for c in a["cases"]})
 
 
 def conv_bands_input():
