@@ -479,13 +479,11 @@ class RigidBodyConstraint:
                             self._ml_start)
             apply_memory_force(u, self._ml_ijk, self._ml_val, self._ml_start, dt, self.n)
 
-    def apply(self, u, X, U_pred, W_pred, rho_p, rho_l, free, U_set, dt):
-        """Returns (U, W, impulse): new particle velocities and the impulse (N, 3) the fluid gave
-        each particle in this step (for fixed/prescribed ones: minus the momentum they removed).
-        ``free`` marks particles that move freely; the others move with ``U_set`` and W = 0."""
+    def rigid_motion(self, u, X, U_pred, W_pred, rho_p, rho_l, free, U_set, dt):
+        """(U, W, x = [U, W]) of the closed form for the fluid u and the stored multipliers, without
+        touching u.  Leaves the footprint radii Rc, the matrix A and the memory's charge FT of this
+        step in place (the implicit coupling reads them: coupling.py)."""
         N = len(self.R)
-        if N == 0:
-            return U_pred.copy(), W_pred.copy(), np.zeros((0, 3))
         X = np.ascontiguousarray(X)
         # footprint sums and (memory) what the stored multipliers gave the fluid this step, FT,
         # charged to the particles
@@ -494,14 +492,54 @@ class RigidBodyConstraint:
         footprint_moments(u, X, self.Rc, self.w, self.grid.h, self.n, self.walls, rho_l,
                           self.A, self.b, self.Vh, self.memory, self._ml_ijk, self._ml_val,
                           self._ml_start, self.FT)
-        m_e = (rho_p - rho_l) * self.V
-        I_e = (rho_p - rho_l) * self.I_per_rho
         U = np.empty((N, 3))
         W = np.empty((N, 3))
         x = np.empty((N, 6))
-        solve_rigid_velocities(self.A, self.b, self.FT, m_e, I_e, np.ascontiguousarray(U_pred),
+        solve_rigid_velocities(self.A, self.b, self.FT, *self.excess(rho_p, rho_l), np.ascontiguousarray(U_pred),
                                np.ascontiguousarray(W_pred), np.asarray(free), np.ascontiguousarray(U_set, dtype=float),
                                dt, self.memory, U, W, x)
+        return U, W, x
+
+    def excess(self, rho_p, rho_l):
+        """Excess mass and moment of inertia of each particle, (m_e, I_e)."""
+        return (rho_p - rho_l) * self.V, (rho_p - rho_l) * self.I_per_rho
+
+    def add_memory(self, part, comp, unwrapped, lam):
+        """Adds lam to the stored multipliers of particle part[e], component comp[e], at the
+        unwrapped grid point unwrapped[e] (the points come particle after particle, component after
+        component), and lists them for the charge and the next step.  A box that does not hold its
+        points (before the first constraint step has placed it) is moved onto them first."""
+        B = self.Lam.shape[2]
+        key = 3 * part + comp
+        start = np.flatnonzero(np.r_[True, key[1:] != key[:-1]])
+        b = unwrapped - self.lo[part, comp]
+        low, high = np.minimum.reduceat(b, start), np.maximum.reduceat(b, start)
+        for s in np.flatnonzero(np.any(low < 0, axis=1) | np.any(high >= B, axis=1)):
+            p, c, move = int(part[start[s]]), int(comp[start[s]]), low[s]
+            for box in (self.Lam, self.Inc):
+                old = box[p, c].copy()
+                box[p, c] = 0.0
+                if np.all(np.abs(move) < B):           # the overlap of the old and new box is kept
+                    src = tuple(slice(max(0, m), B + min(0, m)) for m in move)
+                    dst = tuple(slice(max(0, -m), B - max(0, m)) for m in move)
+                    box[p, c][dst] = old[src]
+            self.lo[p, c] += move
+        b = unwrapped - self.lo[part, comp]
+        where = (part, comp, b[:, 0], b[:, 1], b[:, 2])
+        np.add.at(self.Lam, where, lam)
+        if self.beta.any():
+            np.add.at(self.Inc, where, lam)
+        list_memory(self.Lam, self.lo, self.n, self.walls, self._ml_ijk, self._ml_val, self._ml_start)
+
+    def apply(self, u, X, U_pred, W_pred, rho_p, rho_l, free, U_set, dt):
+        """Returns (U, W, impulse): new particle velocities and the impulse (N, 3) the fluid gave
+        each particle in this step (for fixed/prescribed ones: minus the momentum they removed).
+        ``free`` marks particles that move freely; the others move with ``U_set`` and W = 0."""
+        N = len(self.R)
+        if N == 0:
+            return U_pred.copy(), W_pred.copy(), np.zeros((0, 3))
+        X = np.ascontiguousarray(X)
+        U, W, x = self.rigid_motion(u, X, U_pred, W_pred, rho_p, rho_l, free, U_set, dt)
         # momentum the fluid in the footprint loses to the particle = (b - A x)[:3], minus what the
         # stored multipliers took from the particle
         impulse = self.b[:, :3] - np.einsum("pqs,ps->pq", self.A[:, :3, :], x)

@@ -10,7 +10,7 @@ make, i.e. solves the linear system
 
     R(u + P H g, g) = 0,   R(v, g) = phi (U(v, g) + W(v, g) x r - v)   on the footprint points,
 
-where (U, W) is the closed form's rigid motion (constraint.solve_rigid_velocities) for the fluid
+where (U, W) is the closed form's rigid motion (RigidBodyConstraint.rigid_motion) for the fluid
 velocity v and the multipliers charged to the particle (the stored ones plus g / dt).  R is affine
 in (v, g); GMRES (Saad & Schultz 1986) on it needs one product per iteration, and each product is
 one Helmholtz solve per component and one Poisson solve (P H g), i.e. the solves of one step.
@@ -26,16 +26,16 @@ import math
 import numpy as np
 from numba import njit
 
-from .constraint import footprint_moments, list_memory, solve_rigid_velocities
+from .constraint import _point_ok, _row
 from .fluid import operators as ops
 from .geometry import index_range, smoothed_indicator
 
 
 @njit(cache=True)
-def footprint_points(X, R, w, h, n, walls, comp, ijk, part, phi, arm, unwrapped):
-    """The velocity points of every footprint (phi > 0), per component, particle after particle:
-    component, wrapped and unwrapped index, particle, weight phi and arm r = x - X.  Returns their
-    number."""
+def footprint_points(X, R, w, h, n, walls, part, comp, unwrapped, phi, J):
+    """The velocity points of every footprint (phi > 0), particle after particle, component after
+    component: particle, component, unwrapped index, weight phi and the row J = [e_c, r x e_c]
+    (r = x - X).  Returns their number."""
     e = 0
     for p in range(X.shape[0]):
         for c in range(3):
@@ -45,26 +45,19 @@ def footprint_points(X, R, w, h, n, walls, comp, ijk, part, phi, arm, unwrapped)
             lo1, hi1 = index_range(X[p, 1], reach, h, o[1])
             lo2, hi2 = index_range(X[p, 2], reach, h, o[2])
             for i in range(lo0, hi0 + 1):
-                if walls[0] and (i < 0 or i >= n[0] or (c == 0 and i == 0)):
-                    continue
                 rx = (i + o[0]) * h - X[p, 0]
                 for j in range(lo1, hi1 + 1):
-                    if walls[1] and (j < 0 or j >= n[1] or (c == 1 and j == 0)):
-                        continue
                     ry = (j + o[1]) * h - X[p, 1]
                     for k in range(lo2, hi2 + 1):
-                        if walls[2] and (k < 0 or k >= n[2] or (c == 2 and k == 0)):
+                        if not _point_ok(i, j, k, c, n, walls):
                             continue
                         rz = (k + o[2]) * h - X[p, 2]
                         f = smoothed_indicator(reach - math.sqrt(rx * rx + ry * ry + rz * rz), w)
                         if f == 0.0:
                             continue
-                        comp[e] = c
-                        ijk[e, 0], ijk[e, 1], ijk[e, 2] = i % n[0], j % n[1], k % n[2]
+                        part[e], comp[e], phi[e] = p, c, f
                         unwrapped[e, 0], unwrapped[e, 1], unwrapped[e, 2] = i, j, k
-                        part[e] = p
-                        phi[e] = f
-                        arm[e, 0], arm[e, 1], arm[e, 2] = rx, ry, rz
+                        _row(c, rx, ry, rz, J[e])
                         e += 1
     return e
 
@@ -84,12 +77,11 @@ class ImplicitCoupling:
         self.last_iterations = 0
         self.last_reduction = 1.0
         cap = constraint.Lam.shape[0] * 3 * constraint.Lam.shape[2] ** 3
-        self._comp = np.zeros(cap, dtype=np.int64)
-        self._ijk = np.zeros((cap, 3), dtype=np.int64)
         self._part = np.zeros(cap, dtype=np.int64)
-        self._phi = np.zeros(cap)
-        self._arm = np.zeros((cap, 3))
+        self._comp = np.zeros(cap, dtype=np.int64)
         self._unwrapped = np.zeros((cap, 3), dtype=np.int64)
+        self._phi = np.zeros(cap)
+        self._J = np.zeros((cap, 6))
 
     # -- the pieces of the product ---------------------------------------------------------------
     def _response(self, g, nu, dt):
@@ -126,41 +118,26 @@ class ImplicitCoupling:
         """Adds P H g to u, rho phi_g / dt to p and g / dt to the stored multipliers."""
         con = self.con
         X = np.ascontiguousarray(X)
-        m = footprint_points(X, con.Rc, con.w, self.grid.h, self.n, self.walls, self._comp,
-                             self._ijk, self._part, self._phi, self._arm, self._unwrapped)
-        self.comp, self.ijk, self.part = self._comp[:m], self._ijk[:m], self._part[:m]
-        self.unwrapped = self._unwrapped[:m]
+        # the closed form's rigid motion for the present fluid and memory (and its footprints)
+        _, _, x0 = con.rigid_motion(u, X, U_pred, W_pred, rho_p, rho_l, free, U_set, dt)
+        m = footprint_points(X, con.Rc, con.w, self.grid.h, self.n, self.walls, self._part,
+                             self._comp, self._unwrapped, self._phi, self._J)
+        self.last_iterations, self.last_reduction = 0, 1.0
         if m == 0:                                  # no footprint point on the grid: nothing to couple
-            self.last_iterations, self.last_reduction = 0, 1.0
             return
-        self.phi, arm = self._phi[:m], self._arm[:m]
-        self.N, self.free, self.rho_l, self.h3 = len(X), np.asarray(free), rho_l, self.grid.h ** 3
-        J = np.zeros((m, 6))
-        J[np.arange(m), self.comp] = 1.0
-        rx, ry, rz = arm[:, 0], arm[:, 1], arm[:, 2]
-        c0, c1, c2 = self.comp == 0, self.comp == 1, self.comp == 2
-        J[c0, 4], J[c0, 5] = rz[c0], -ry[c0]
-        J[c1, 3], J[c1, 5] = -rz[c1], rx[c1]
-        J[c2, 3], J[c2, 4] = ry[c2], -rx[c2]
-        self.J = J
-        # the closed form's matrix and its rigid motion for the present fluid and memory
-        footprint_moments(u, X, con.Rc, con.w, self.grid.h, self.n, self.walls, rho_l, con.A, con.b,
-                          con.Vh, con.memory, con._ml_ijk, con._ml_val, con._ml_start, con.FT)
-        m_e = (rho_p - rho_l) * con.V
-        I_e = (rho_p - rho_l) * con.I_per_rho
+        self.part, self.comp, self.unwrapped = self._part[:m], self._comp[:m], self._unwrapped[:m]
+        self.phi, self.J = self._phi[:m], self._J[:m]
+        self.ijk = self.unwrapped % self.n
+        self.N, self.rho_l, self.h3 = len(X), rho_l, self.grid.h ** 3
+        # the free particles' rigid response: the closed form's matrix, inverted once per step
+        m_e, I_e = con.excess(rho_p, rho_l)
         M = con.A.copy()
-        for q in range(3):
-            M[:, q, q] += m_e
-            M[:, q + 3, q + 3] += I_e
+        diag = np.arange(6)
+        M[:, diag, diag] += np.column_stack([m_e, m_e, m_e, I_e, I_e, I_e])
+        free = np.asarray(free)
         self.M_inv = np.zeros_like(M)
-        if self.free.any():
-            self.M_inv[self.free] = np.linalg.inv(M[self.free])
-        U = np.empty((self.N, 3))
-        W = np.empty((self.N, 3))
-        x0 = np.empty((self.N, 6))
-        solve_rigid_velocities(con.A, con.b, con.FT, m_e, I_e, np.ascontiguousarray(U_pred),
-                               np.ascontiguousarray(W_pred), self.free,
-                               np.ascontiguousarray(U_set, dtype=float), dt, con.memory, U, W, x0)
+        if free.any():
+            self.M_inv[free] = np.linalg.inv(M[free])
         r0 = self.phi * (self._rigid(x0) - self._gather(u))
         g, fields, phis, y = self._gmres(r0, nu, dt)
         if g is None:
@@ -170,20 +147,18 @@ class ImplicitCoupling:
             u += f
             ph *= (rho_l / dt) * yi
             p += ph
-        self._store(g / dt)
+        con.add_memory(self.part, self.comp, self.unwrapped, g / dt)
 
     def _gmres(self, r0, nu, dt):
         """GMRES from g = 0 on  -L g = r0  (L = self._linear o P H); returns g, the Krylov vectors'
         responses P H v and potentials, and the coefficients y (P H g = sum y_i P H v_i)."""
         beta = float(np.linalg.norm(r0))
-        self.last_iterations, self.last_reduction = 0, 1.0
-        if beta == 0.0 or self.iterations == 0:
+        if beta == 0.0:
             return None, [], [], []
         k_max = self.iterations
         V = [r0 / beta]
         Hm = np.zeros((k_max + 1, k_max))
         fields, phis = [], []
-        k = 0
         for k in range(k_max):
             f, ph = self._response(V[k], nu, dt)
             fields.append(f)
@@ -203,32 +178,3 @@ class ImplicitCoupling:
             V.append(w / Hm[k + 1, k])
         g = sum(yi * v for yi, v in zip(y, V))
         return g, fields, phis, y
-
-    def _store(self, lam):
-        """Adds lam (per footprint point) to each particle's stored multipliers (its box), so the
-        closed form charges it to the particle and the next step applies it.  A box that does not
-        hold the whole footprint (the first step, before any box was placed) is moved onto it."""
-        con = self.con
-        B = con.Lam.shape[2]
-        # the points come particle after particle, component after component: one segment each
-        key = 3 * self.part + self.comp
-        start = np.flatnonzero(np.r_[True, key[1:] != key[:-1]])
-        b = self.unwrapped - con.lo[self.part, self.comp]
-        low, high = np.minimum.reduceat(b, start), np.maximum.reduceat(b, start)
-        for s in np.flatnonzero(np.any(low < 0, axis=1) | np.any(high >= B, axis=1)):
-            p, c = int(self.part[start[s]]), int(self.comp[start[s]])
-            move = low[s]
-            for box in (con.Lam, con.Inc):
-                old = box[p, c].copy()
-                box[p, c] = 0.0
-                if np.all(np.abs(move) < B):           # the overlap of the old and new box is kept
-                    src = tuple(slice(max(0, m), B + min(0, m)) for m in move)
-                    dst = tuple(slice(max(0, -m), B - max(0, m)) for m in move)
-                    box[p, c][dst] = old[src]
-            con.lo[p, c] += move
-        b = self.unwrapped - con.lo[self.part, self.comp]
-        where = (self.part, self.comp, b[:, 0], b[:, 1], b[:, 2])
-        np.add.at(con.Lam, where, lam)
-        if con.beta.any():
-            np.add.at(con.Inc, where, lam)
-        list_memory(con.Lam, con.lo, con.n, con.walls, con._ml_ijk, con._ml_val, con._ml_start)
