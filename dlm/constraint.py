@@ -206,6 +206,26 @@ def list_memory(Lam, lo, n, walls, ml_ijk, ml_val, ml_start):
         ml_start[c, Lam.shape[0]] = e
 
 
+@njit(cache=True)
+def add_to_boxes(part, comp, unwrapped, lam, lo, Lam, Inc, increment):
+    """Lam[part, comp] (and Inc, with increment) += lam at the unwrapped points, if every box
+    holds its points; returns whether it did (nothing is added otherwise)."""
+    B = Lam.shape[2]
+    for e in range(lam.shape[0]):
+        for q in range(3):
+            b = unwrapped[e, q] - lo[part[e], comp[e], q]
+            if b < 0 or b >= B:
+                return False
+    for e in range(lam.shape[0]):
+        p, c = part[e], comp[e]
+        bi, bj, bk = (unwrapped[e, 0] - lo[p, c, 0], unwrapped[e, 1] - lo[p, c, 1],
+                      unwrapped[e, 2] - lo[p, c, 2])
+        Lam[p, c, bi, bj, bk] += lam[e]
+        if increment:
+            Inc[p, c, bi, bj, bk] += lam[e]
+    return True
+
+
 @njit(cache=True, parallel=True)
 def volume_radii(X, R_target, h, out):
     """out[p, c]: the radius of a sharp footprint of component c's points around X[p] that holds
@@ -509,6 +529,15 @@ class RigidBodyConstraint:
         unwrapped grid point unwrapped[e] (the points come particle after particle, component after
         component), and lists them for the charge and the next step.  A box that does not hold its
         points (before the first constraint step has placed it) is moved onto them first."""
+        increment = bool(self.beta.any())
+        if not add_to_boxes(part, comp, unwrapped, lam, self.lo, self.Lam, self.Inc, increment):
+            self._move_boxes(part, comp, unwrapped)
+            held = add_to_boxes(part, comp, unwrapped, lam, self.lo, self.Lam, self.Inc, increment)
+            assert held, "a footprint is larger than its multiplier box"
+        list_memory(self.Lam, self.lo, self.n, self.walls, self._ml_ijk, self._ml_val, self._ml_start)
+
+    def _move_boxes(self, part, comp, unwrapped):
+        """Moves each box that does not hold its points onto them, keeping the overlap."""
         B = self.Lam.shape[2]
         key = 3 * part + comp
         start = np.flatnonzero(np.r_[True, key[1:] != key[:-1]])
@@ -524,12 +553,6 @@ class RigidBodyConstraint:
                     dst = tuple(slice(max(0, -m), B - max(0, m)) for m in move)
                     box[p, c][dst] = old[src]
             self.lo[p, c] += move
-        b = unwrapped - self.lo[part, comp]
-        where = (part, comp, b[:, 0], b[:, 1], b[:, 2])
-        np.add.at(self.Lam, where, lam)
-        if self.beta.any():
-            np.add.at(self.Inc, where, lam)
-        list_memory(self.Lam, self.lo, self.n, self.walls, self._ml_ijk, self._ml_val, self._ml_start)
 
     def apply(self, u, X, U_pred, W_pred, rho_p, rho_l, free, U_set, dt):
         """Returns (U, W, impulse): new particle velocities and the impulse (N, 3) the fluid gave

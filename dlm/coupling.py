@@ -24,20 +24,22 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from .constraint import _point_ok, _row
 from .fluid import operators as ops
 from .geometry import index_range, smoothed_indicator
 
 
-@njit(cache=True)
-def footprint_points(X, R, w, h, n, walls, part, comp, unwrapped, phi, J):
-    """The velocity points of every footprint (phi > 0), particle after particle, component after
-    component: particle, component, unwrapped index, weight phi and the row J = [e_c, r x e_c]
-    (r = x - X).  Returns their number."""
-    e = 0
-    for p in range(X.shape[0]):
+@njit(cache=True, parallel=True)
+def footprint_points(X, R, w, h, n, walls, part, comp, unwrapped, phi, J, count):
+    """The velocity points of every footprint (phi > 0), component after component: particle,
+    component, unwrapped index, weight phi and the row J = [e_c, r x e_c] (r = x - X).  Particle p
+    writes from entry p * S on (S = len(phi) // N, its box's room for three components) and
+    count[p] entries; compact() closes the gaps."""
+    S = phi.shape[0] // X.shape[0]
+    for p in prange(X.shape[0]):
+        e = p * S
         for c in range(3):
             reach = R[p, c]
             o = (0.0 if c == 0 else 0.5, 0.0 if c == 1 else 0.5, 0.0 if c == 2 else 0.5)
@@ -59,7 +61,72 @@ def footprint_points(X, R, w, h, n, walls, part, comp, unwrapped, phi, J):
                         unwrapped[e, 0], unwrapped[e, 1], unwrapped[e, 2] = i, j, k
                         _row(c, rx, ry, rz, J[e])
                         e += 1
-    return e
+        count[p] = e - p * S
+
+
+@njit(cache=True)
+def compact(count, n, part, comp, unwrapped, phi, J, ijk):
+    """Moves the entries footprint_points left in slabs to the front, particle after particle, and
+    sets ijk to the wrapped indices.  Returns their number."""
+    S = phi.shape[0] // count.shape[0]
+    m = 0
+    for p in range(count.shape[0]):
+        for e in range(p * S, p * S + count[p]):
+            part[m], comp[m], phi[m] = part[e], comp[e], phi[e]
+            for q in range(3):
+                unwrapped[m, q] = unwrapped[e, q]
+                ijk[m, q] = unwrapped[e, q] % n[q]
+            for q in range(6):
+                J[m, q] = J[e, q]
+            m += 1
+    return m
+
+
+@njit(cache=True)
+def scatter(g, comp, ijk, out):
+    """out = 0, then out[comp, ijk] += g (points of overlapping footprints may coincide)."""
+    out[...] = 0.0
+    for e in range(g.shape[0]):
+        out[comp[e], ijk[e, 0], ijk[e, 1], ijk[e, 2]] += g[e]
+
+
+@njit(cache=True)
+def gather(v, comp, ijk, out):
+    for e in range(out.shape[0]):
+        out[e] = v[comp[e], ijk[e, 0], ijk[e, 1], ijk[e, 2]]
+    return out
+
+
+@njit(cache=True)
+def moments(part, J, a, out):
+    """out[p] = sum over the points e of particle p of J[e] a[e] (shape (N, 6))."""
+    out[...] = 0.0
+    for e in range(a.shape[0]):
+        for q in range(6):
+            out[part[e], q] += J[e, q] * a[e]
+    return out
+
+
+@njit(cache=True)
+def rigid(part, J, x, out):
+    """out[e] = J[e] . x[part[e]]: the rigid velocity (U + W x r)_c at every point."""
+    for e in range(out.shape[0]):
+        s = 0.0
+        for q in range(6):
+            s += J[e, q] * x[part[e], q]
+        out[e] = s
+    return out
+
+
+@njit(cache=True, parallel=True)
+def add_scaled(a, b, s):
+    """a += s b (C-contiguous arrays of one shape), in parallel over rows."""
+    m = a.shape[-1]
+    A = a.reshape(a.size // m, m)
+    B = b.reshape(b.size // m, m)
+    for i in prange(A.shape[0]):
+        for j in range(A.shape[1]):
+            A[i, j] += s * B[i, j]
 
 
 class ImplicitCoupling:
@@ -74,6 +141,9 @@ class ImplicitCoupling:
         self.n = np.array(grid.n, dtype=np.int64)
         self.walls = np.array(grid.walls)
         self._div = grid.zeros()
+        # the Krylov vectors' responses P H v_k and their potentials, one per iteration
+        self._fields = [grid.zeros_velocity() for _ in range(self.iterations)]
+        self._phis = [grid.zeros() for _ in range(self.iterations)]
         self.last_iterations = 0
         self.last_reduction = 1.0
         cap = constraint.Lam.shape[0] * 3 * constraint.Lam.shape[2] ** 3
@@ -82,36 +152,28 @@ class ImplicitCoupling:
         self._unwrapped = np.zeros((cap, 3), dtype=np.int64)
         self._phi = np.zeros(cap)
         self._J = np.zeros((cap, 6))
+        self._ijk = np.zeros((cap, 3), dtype=np.int64)
+        self._count = np.zeros(constraint.Lam.shape[0], dtype=np.int64)
 
     # -- the pieces of the product ---------------------------------------------------------------
-    def _response(self, g, nu, dt):
-        """P H g for g on the footprint points: the velocity field and the projection potential."""
-        f = self.grid.zeros_velocity()
-        np.add.at(f, (self.comp, self.ijk[:, 0], self.ijk[:, 1], self.ijk[:, 2]), g)
+    def _response(self, g, nu, dt, f, phi):
+        """P H g for g on the footprint points, into the velocity field f and the projection
+        potential phi."""
+        scatter(g, self.comp, self.ijk, f)
         for c in range(3):
             self.helmholtz[c].solve(f[c], nu * dt, out=f[c])
         ops.divergence(f, self.walls, self.grid.h, self._div)
-        phi = self.poisson.solve_destroying(self._div).copy()
+        phi[...] = self.poisson.solve_destroying(self._div)
         ops.subtract_gradient(f, phi, self.walls, self.grid.h, 1.0)
-        return f, phi
 
     def _gather(self, v):
-        return v[self.comp, self.ijk[:, 0], self.ijk[:, 1], self.ijk[:, 2]]
-
-    def _moments(self, a):
-        """Per particle sum of J^T a over its points (J = [e_c, r x e_c]), shape (N, 6)."""
-        return np.stack([np.bincount(self.part, weights=self.J[:, q] * a, minlength=self.N)
-                         for q in range(6)], axis=1)
-
-    def _rigid(self, x):
-        """(U + W x r)_c at every point for the particles' 6-vectors x."""
-        return np.einsum("eq,eq->e", self.J, x[self.part])
+        return gather(v, self.comp, self.ijk, np.empty(len(self.comp)))
 
     def _linear(self, ve, g):
         """The linear part of R: phi (J x - ve), x the rigid response to fluid ve and charge g/dt."""
-        rhs = self._moments(self.rho_l * self.h3 * (self.phi * ve - g))
+        rhs = moments(self.part, self.J, self.rho_l * self.h3 * (self.phi * ve - g), self._rhs)
         x = np.einsum("pqs,ps->pq", self.M_inv, rhs)          # zero rows for held particles
-        return self.phi * (self._rigid(x) - ve)
+        return self.phi * (rigid(self.part, self.J, x, np.empty(len(ve))) - ve)
 
     # -- the step ----------------------------------------------------------------------------------
     def correct(self, u, p, X, U_pred, W_pred, rho_p, rho_l, free, U_set, dt, nu):
@@ -120,15 +182,17 @@ class ImplicitCoupling:
         X = np.ascontiguousarray(X)
         # the closed form's rigid motion for the present fluid and memory (and its footprints)
         _, _, x0 = con.rigid_motion(u, X, U_pred, W_pred, rho_p, rho_l, free, U_set, dt)
-        m = footprint_points(X, con.Rc, con.w, self.grid.h, self.n, self.walls, self._part,
-                             self._comp, self._unwrapped, self._phi, self._J)
+        footprint_points(X, con.Rc, con.w, self.grid.h, self.n, self.walls, self._part,
+                         self._comp, self._unwrapped, self._phi, self._J, self._count)
+        m = compact(self._count, self.n, self._part, self._comp, self._unwrapped, self._phi,
+                    self._J, self._ijk)
         self.last_iterations, self.last_reduction = 0, 1.0
         if m == 0:                                  # no footprint point on the grid: nothing to couple
             return
         self.part, self.comp, self.unwrapped = self._part[:m], self._comp[:m], self._unwrapped[:m]
-        self.phi, self.J = self._phi[:m], self._J[:m]
-        self.ijk = self.unwrapped % self.n
-        self.N, self.rho_l, self.h3 = len(X), rho_l, self.grid.h ** 3
+        self.phi, self.J, self.ijk = self._phi[:m], self._J[:m], self._ijk[:m]
+        self.rho_l, self.h3 = rho_l, self.grid.h ** 3
+        self._rhs = np.empty((len(X), 6))
         # the free particles' rigid response: the closed form's matrix, inverted once per step
         m_e, I_e = con.excess(rho_p, rho_l)
         M = con.A.copy()
@@ -138,31 +202,28 @@ class ImplicitCoupling:
         self.M_inv = np.zeros_like(M)
         if free.any():
             self.M_inv[free] = np.linalg.inv(M[free])
-        r0 = self.phi * (self._rigid(x0) - self._gather(u))
-        g, fields, phis, y = self._gmres(r0, nu, dt)
+        r0 = self.phi * (rigid(self.part, self.J, x0, np.empty(m)) - self._gather(u))
+        g, y = self._gmres(r0, nu, dt)
         if g is None:
             return
-        for yi, f, ph in zip(y, fields, phis):
-            f *= yi
-            u += f
-            ph *= (rho_l / dt) * yi
-            p += ph
+        for yi, f, ph in zip(y, self._fields, self._phis):
+            add_scaled(u, f, yi)
+            add_scaled(p, ph, (rho_l / dt) * yi)
         con.add_memory(self.part, self.comp, self.unwrapped, g / dt)
 
     def _gmres(self, r0, nu, dt):
-        """GMRES from g = 0 on  -L g = r0  (L = self._linear o P H); returns g, the Krylov vectors'
-        responses P H v and potentials, and the coefficients y (P H g = sum y_i P H v_i)."""
+        """GMRES from g = 0 on  -L g = r0  (L = self._linear o P H); returns g and the coefficients
+        y, P H g = sum y_i P H v_i (the responses P H v_i and their potentials are left in
+        self._fields and self._phis)."""
         beta = float(np.linalg.norm(r0))
         if beta == 0.0:
-            return None, [], [], []
+            return None, []
         k_max = self.iterations
         V = [r0 / beta]
         Hm = np.zeros((k_max + 1, k_max))
-        fields, phis = [], []
         for k in range(k_max):
-            f, ph = self._response(V[k], nu, dt)
-            fields.append(f)
-            phis.append(ph)
+            f, ph = self._fields[k], self._phis[k]
+            self._response(V[k], nu, dt, f, ph)
             w = -self._linear(self._gather(f), V[k])
             for i in range(k + 1):                         # modified Gram-Schmidt
                 Hm[i, k] = float(w @ V[i])
@@ -177,4 +238,4 @@ class ImplicitCoupling:
                 break
             V.append(w / Hm[k + 1, k])
         g = sum(yi * v for yi, v in zip(y, V))
-        return g, fields, phis, y
+        return g, y
