@@ -126,19 +126,25 @@ def cmd_wall(args):
 def cmd_frame(args):
     if args.stokes:
         stokes_only()
-    print(f"frame probe, c = {args.c}, options {args.set}")
-    print("  N  d/h   nu dt/h2  V dt/h     dt        V      K_fixed   K_moving   diff %   fluct %")
+    print(f"frame probe, c = {args.c}, options {args.set}; K_path: the fixed array's K averaged over "
+          f"{args.path} centre positions along the path (z offsets k h / {args.path}), which the moving "
+          f"sphere samples; diff % against K_fixed (one position) and K_path")
+    print("  N  d/h   nu dt/h2  V dt/h     dt        V      K_fixed   K_path   K_moving   diff %  "
+          "vs path %  fluct %")
     for N in args.N:
         h = 1.0 / N
         a = (3 * args.c / (4 * np.pi)) ** (1 / 3)
         for nudt in args.nudt:
             dt = nudt * h * h
-            K0, s0, _ = array_K(args.c, N, dt, extra=args.set)
+            path = [array_K(args.c, N, dt, centre=(0.5, 0.5, 0.5 + k * h / args.path), extra=args.set)[0]
+                    for k in range(args.path)]
+            K0, Kp = path[0], float(np.mean(path))
             for cfl in args.cfl:
                 V = -cfl * h / dt
                 K1, s1, fl = array_K(args.c, N, dt, V=V, extra=args.set)
                 print(f"{N:3d} {2 * a * N:5.1f} {nudt:8.2f} {cfl:8.3f} {dt:10.3g} {V:8.3f} "
-                      f"{K0:9.4f} {K1:10.4f} {100 * (K1 / K0 - 1):8.2f} {100 * fl:8.2f}", flush=True)
+                      f"{K0:9.4f} {Kp:8.4f} {K1:10.4f} {100 * (K1 / K0 - 1):8.2f} {100 * (K1 / Kp - 1):9.2f} "
+                      f"{100 * fl:8.2f}", flush=True)
 
 
 def cmd_position(args):
@@ -208,6 +214,7 @@ def main():
     ap.add_argument("--dt", type=float, nargs="+", default=[4e-3])
     ap.add_argument("--t-end", type=float, default=0.1)
     ap.add_argument("--random", type=int, default=3)
+    ap.add_argument("--path", type=int, default=16, help="frame: fixed positions along the path")
     ap.add_argument("--stokes", action="store_true", help="no advection term")
     ap.add_argument("--set", nargs="*", default=[], help="case overrides key=value")
     args = ap.parse_args()

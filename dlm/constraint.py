@@ -303,6 +303,31 @@ def shift_memory(Lam, D, tmp):
 
 
 @njit(cache=True, parallel=True)
+def clear_outside(Lam, lo, X, R, w, h, L, periodic):
+    """Zeroes each particle's stored multipliers at the points outside its footprint about X
+    (radius R[p, c], indicator width w); box points are placed relative to X modulo the period L
+    of the periodic axes."""
+    B = Lam.shape[2]
+    for p in prange(Lam.shape[0]):
+        for c in range(3):
+            o = (0.0 if c == 0 else 0.5, 0.0 if c == 1 else 0.5, 0.0 if c == 2 else 0.5)
+            for bi in range(B):
+                rx = (lo[p, c, 0] + bi + o[0]) * h - X[p, 0]
+                if periodic[0]:
+                    rx -= L[0] * math.floor(rx / L[0] + 0.5)
+                for bj in range(B):
+                    ry = (lo[p, c, 1] + bj + o[1]) * h - X[p, 1]
+                    if periodic[1]:
+                        ry -= L[1] * math.floor(ry / L[1] + 0.5)
+                    for bk in range(B):
+                        rz = (lo[p, c, 2] + bk + o[2]) * h - X[p, 2]
+                        if periodic[2]:
+                            rz -= L[2] * math.floor(rz / L[2] + 0.5)
+                        if smoothed_indicator(R[p, c] - math.sqrt(rx * rx + ry * ry + rz * rz), w) == 0.0:
+                            Lam[p, c, bi, bj, bk] = 0.0
+
+
+@njit(cache=True, parallel=True)
 def impose_rigid_motion(u, X, R, U, W, w, h, n, walls, Lam, Inc, lo, dt, memory, ml_ijk, ml_val, ml_start):
     """u <- (1 - phi) u + phi (U + W x r) in every footprint (particles in turn, so overlapping
     footprints see each other's update).  With ``memory``, each particle's multiplier box is moved
@@ -421,7 +446,7 @@ class RigidBodyConstraint:
     """
 
     def __init__(self, grid, radii, width_h, memory=True, offset_h=0.0, memory_frame="body",
-                 extrapolate=True, footprint="radius"):
+                 extrapolate=True, footprint="radius", confine=False):
         self.grid = grid
         self.R = np.ascontiguousarray(radii, dtype=float)
         # footprint radius: the sphere's, moved out by offset_h cells (hydrodynamic radius)
@@ -441,6 +466,7 @@ class RigidBodyConstraint:
         if memory_frame not in ("body", "grid"):
             raise ValueError(f"memory_frame = {memory_frame!r}: expected 'body' or 'grid'")
         self.memory_frame = memory_frame
+        self.confine = bool(confine)
         # extrapolate (per particle, or one flag for all): apply Lam + (Lam - Lam_prev), the
         # multipliers extrapolated linearly in time (docs/scheme.md: removes the lag of a steadily
         # changing multiplier; stable for prescribed motion, unstable for a light free sphere
@@ -475,10 +501,12 @@ class RigidBodyConstraint:
         if len(self.R):
             list_memory(self.Lam, self.lo, self.n, self.walls, self._ml_ijk, self._ml_val, self._ml_start)
 
-    def apply_memory(self, u, dt, U=None):
+    def apply_memory(self, u, dt, U=None, X_next=None):
         """Body force of the stored multipliers (step 1 of the next cycle).  With the 'body'
         frame and the particles' velocities U, the multipliers are first carried along by the
-        displacement dt U expected before the next constraint step (exact for prescribed motion)."""
+        displacement dt U expected before the next constraint step (exact for prescribed motion).
+        With ``confine``, they are then cleared outside the footprints about X_next, the centres
+        expected at the next constraint step."""
         if self.memory and len(self.R):
             changed = False
             if self.memory_frame == "body" and U is not None:
@@ -493,6 +521,12 @@ class RigidBodyConstraint:
                 # applied: Lam + beta Inc; impose_rigid_motion adds this step's correction to both
                 self.Inc *= self._beta5
                 self.Lam += self.Inc
+                changed = True
+            if self.confine:
+                X_next = np.ascontiguousarray(X_next, dtype=float)
+                for box in (self.Lam, self.Inc) if self.beta.any() else (self.Lam,):
+                    clear_outside(box, self.lo, X_next, self.Rc, self.w, self.grid.h,
+                                  self.grid.size.astype(float), ~self.walls)
                 changed = True
             if changed:
                 list_memory(self.Lam, self.lo, self.n, self.walls, self._ml_ijk, self._ml_val,

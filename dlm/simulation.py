@@ -124,7 +124,8 @@ class Simulation:
                                               offset_h=case["dlm"]["footprint_offset_h"],
                                               memory_frame=case["dlm"]["multiplier_memory_frame"],
                                               extrapolate=self._extrapolated(case),
-                                              footprint=case["dlm"]["footprint"])
+                                              footprint=case["dlm"]["footprint"],
+                                              confine=case["dlm"]["coupling_iterations"] > 0)
         iters = case["dlm"]["coupling_iterations"]
         self.coupling = ImplicitCoupling(g, self.helmholtz, self.poisson, self.constraint, iters,
                                          case["dlm"]["coupling_tolerance"]) if iters else None
@@ -200,7 +201,7 @@ class Simulation:
                                  body, self._u_next, self._adv_chunks)
         self.u, self._u_next = self._u_next, self.u
         u = self.u
-        self.constraint.apply_memory(u, dt, self.U)
+        self.constraint.apply_memory(u, dt, self.U, self.X + 0.5 * dt * self.U)
         self.scheme.predict_pressure(u, self.p, self.walls, g.h, dt, self.rho_l)
         self.N_adv, self.N_old = self.N_old, self.N_adv
         self.have_old, self.dt_old = True, dt
@@ -231,6 +232,9 @@ class Simulation:
                                                grav)
         U_half, X_half, W_half = self.contact.model.predict(self.X, self.U, self.W, self.R, grav,
                                                             m_excess, dt, K, self.free)
+        # the predictor holds the other particles in place (they push the free ones from X^n);
+        # their constraint acts at the time-centred X^{n+1/2} too (docs/scheme.md, section 5)
+        X_half = np.where(self.free[:, None], X_half, self.X + 0.5 * dt * self.U_set)
         return Prediction(rho_p, m_excess, U_half, X_half, W_half)
 
     def _couple(self, dt, half):

@@ -89,10 +89,8 @@ def test_coupling_keeps_the_total_momentum():
 
 def test_coupled_moving_array_drag_does_not_depend_on_the_time_step():
     """A simple cubic array (c = 0.064, d/h = 8) moved at V dt/h = 0.05: with the coupling
-    converged, K of the moving array is the same at nu dt/h^2 = 1 and 10 (measured 2.7068 and
-    2.7058: what is left of the frame error, +0.4 % against the fixed array, depends on V dt/h and
-    h only), while without it K falls by 3.3 % between the two (measured -0.67 / -3.92 % against
-    the fixed array).  Tolerance: a tenth of the uncoupled change."""
+    converged, K of the moving array is the same at nu dt/h^2 = 1 and 10 (measured 2.6805 and
+    2.6777, -0.10 %), while without it K falls by 3.2 % between the two (2.6680 and 2.5831).  Tolerance: a tenth of the uncoupled change."""
     N = 16
     h = 1.0 / N
     K = {}
@@ -105,6 +103,23 @@ def test_coupled_moving_array_drag_does_not_depend_on_the_time_step():
     uncoupled = abs(K[0, 10.0] / K[0, 1.0] - 1)
     assert uncoupled > 0.02, K
     assert coupled < 0.1 * uncoupled, K
+
+
+def test_coupled_moving_array_has_the_drag_of_the_fixed_array_along_its_path():
+    """Galilean invariance with the coupling converged (d/h = 8, nu dt/h^2 = 10): the array moved
+    at V dt/h = 0.05 and 0.15 has the K of the fixed array averaged over 16 centre positions
+    along its path (z offsets k h / 16; the fixed K varies by 4 % over them, and the 4- and
+    8-point means differ from the 16-point one by +0.8 and +0.16 %, so the quadrature is good to
+    about 0.05 %).  Measured +0.03 and +0.05 % against 2.6768.  Tolerance: the issue's 0.3 %."""
+    N = 16
+    h = 1.0 / N
+    dt = 10.0 * h * h
+    extra = ["dlm.coupling_iterations=16", "dlm.coupling_tolerance=1e-6"]
+    path = np.mean([array_K(0.064, N, dt, centre=(0.5, 0.5, 0.5 + k * h / 16), extra=extra)[0]
+                    for k in range(16)])
+    for cfl in (0.05, 0.15):
+        K = array_K(0.064, N, dt, V=-cfl * h / dt, extra=extra)[0]
+        assert abs(K / path - 1) < 3e-3, (cfl, K, path)
 
 
 @pytest.mark.parametrize("overrides, key", [

@@ -27,10 +27,12 @@ def test_incremental_projection_steady_state_does_not_depend_on_dt():
 def test_moving_array_feels_the_fixed_array_drag():
     """Galilean invariance: a simple cubic array (c = 0.064, d/h = 8) moved at V along the driving
     gradient must have the fixed array's K (from the relative superficial velocity).  Measured with
-    the multipliers carried with the body and extrapolated in time (defaults): -0.67 / -1.66 % at
-    nu dt/h^2 = 1 and -3.9 / -6.9 % at nu dt/h^2 = 10 for V dt/h = 0.05 / 0.15; with the
-    multipliers held on the grid (the former scheme) -3.9 / -7.1 and -17.6 / -31.3 %.  The
-    issue's target (0.3 %) is not reached; the tolerances guard the measured level."""
+    the multipliers carried with the body and extrapolated in time (defaults) and the constraint
+    at the time-centred position: -1.00 / -1.96 % at nu dt/h^2 = 1 and -4.15 / -7.15 % at
+    nu dt/h^2 = 10 for V dt/h = 0.05 / 0.15 (at X^n, before: -0.67 / -1.66 and -3.9 / -6.9 %);
+    with the multipliers held on the grid (the former scheme) -3.9 / -7.1 and -17.6 / -31.3 %.
+    Without the coupling the issue's target (0.3 %) is not reached; the tolerances guard the
+    measured level (test_coupling.py has the coupled scheme's)."""
     N = 16
     h = 1.0 / N
     for nudt, tol in ((1.0, 0.025), (10.0, 0.08)):
