@@ -129,6 +129,31 @@ def add_scaled(a, b, s):
             A[i, j] += s * B[i, j]
 
 
+def gmres(product, b, k_max, tol):
+    """GMRES (Saad & Schultz 1986) from x = 0 on A x = b, A given by ``product(v, k)`` = A v for the
+    k-th Krylov vector v (k lets the caller keep what it computed on the way, e.g. the fluid's
+    response).  At most k_max products; stops once the residual has fallen by tol.  Returns
+    (x, y, iterations, reduction): x = sum_k y_k v_k, and the residual's fall |b - A x| / |b|."""
+    beta = float(np.linalg.norm(b))
+    V = [b / beta]
+    Hm = np.zeros((k_max + 1, k_max))
+    for k in range(k_max):
+        w = product(V[k], k)
+        for i in range(k + 1):                             # modified Gram-Schmidt
+            Hm[i, k] = float(w @ V[i])
+            w = w - Hm[i, k] * V[i]
+        Hm[k + 1, k] = float(np.linalg.norm(w))
+        e1 = np.zeros(k + 2)
+        e1[0] = beta
+        y, *_ = np.linalg.lstsq(Hm[:k + 2, :k + 1], e1, rcond=None)
+        reduction = float(np.linalg.norm(Hm[:k + 2, :k + 1] @ y - e1)) / beta
+        if reduction <= tol or Hm[k + 1, k] == 0.0:
+            break
+        V.append(w / Hm[k + 1, k])
+    x = sum(yi * v for yi, v in zip(y, V))
+    return x, y, k + 1, reduction
+
+
 class ImplicitCoupling:
     """GMRES on the footprint forcing before the closed-form constraint (module docstring).
     ``iterations``: the most GMRES iterations (products P H g) per step; ``tolerance``: stop
@@ -203,39 +228,17 @@ class ImplicitCoupling:
         if free.any():
             self.M_inv[free] = np.linalg.inv(M[free])
         r0 = self.phi * (rigid(self.part, self.J, x0, np.empty(m)) - self._gather(u))
-        g, y = self._gmres(r0, nu, dt)
-        if g is None:
+        if not np.any(r0):
             return
+
+        def product(v, k):                       # -L v, the response P H v kept in slot k
+            f, ph = self._fields[k], self._phis[k]
+            self._response(v, nu, dt, f, ph)
+            return -self._linear(self._gather(f), v)
+
+        g, y, self.last_iterations, self.last_reduction = gmres(product, r0, self.iterations,
+                                                                self.tolerance)
         for yi, f, ph in zip(y, self._fields, self._phis):
             add_scaled(u, f, yi)
             add_scaled(p, ph, (rho_l / dt) * yi)
         con.add_memory(self.part, self.comp, self.unwrapped, g / dt)
-
-    def _gmres(self, r0, nu, dt):
-        """GMRES from g = 0 on  -L g = r0  (L = self._linear o P H); returns g and the coefficients
-        y, P H g = sum y_i P H v_i (the responses P H v_i and their potentials are left in
-        self._fields and self._phis)."""
-        beta = float(np.linalg.norm(r0))
-        if beta == 0.0:
-            return None, []
-        k_max = self.iterations
-        V = [r0 / beta]
-        Hm = np.zeros((k_max + 1, k_max))
-        for k in range(k_max):
-            f, ph = self._fields[k], self._phis[k]
-            self._response(V[k], nu, dt, f, ph)
-            w = -self._linear(self._gather(f), V[k])
-            for i in range(k + 1):                         # modified Gram-Schmidt
-                Hm[i, k] = float(w @ V[i])
-                w = w - Hm[i, k] * V[i]
-            Hm[k + 1, k] = float(np.linalg.norm(w))
-            e1 = np.zeros(k + 2)
-            e1[0] = beta
-            y, *_ = np.linalg.lstsq(Hm[:k + 2, :k + 1], e1, rcond=None)
-            res = float(np.linalg.norm(Hm[:k + 2, :k + 1] @ y - e1))
-            self.last_iterations, self.last_reduction = k + 1, res / beta
-            if res <= self.tolerance * beta or Hm[k + 1, k] == 0.0:
-                break
-            V.append(w / Hm[k + 1, k])
-        g = sum(yi * v for yi, v in zip(y, V))
-        return g, y

@@ -1,0 +1,91 @@
+"""The regularised footprint of dlm/markers.py (an experiment; docs/scheme.md, section 6): the
+kernel has the properties Roma et al. (1999) built it from, spreading is the transpose of
+interpolation, and a sphere of markers has a drag that does not depend on where it sits on the
+grid, where the sharp footprint's varies by 6 %."""
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from dlm.fluid.grid import Grid
+from dlm.markers import Markers, roma, surface_markers
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "bench"))
+
+
+def periodic_grid(n=(12, 10, 14), h=0.1):
+    return Grid(n=n, h=h, walls=(False, False, False))
+
+
+@pytest.mark.parametrize("r", np.random.default_rng(3).random(7))
+def test_roma_kernel_conditions(r):
+    """Sum over the grid 1, first moment 0, sum of squares 1/2, for every sub-cell position
+    (Roma, Peskin & Berger 1999, eqs 23-25)."""
+    j = np.arange(-3, 4)
+    phi = np.array([roma(r - k) for k in j])
+    assert abs(phi.sum() - 1.0) < 1e-14
+    assert abs(((r - j) * phi).sum()) < 1e-14
+    assert abs((phi ** 2).sum() - 0.5) < 1e-14
+
+
+def test_interpolation_is_exact_for_a_linear_field():
+    g = periodic_grid()
+    rng = np.random.default_rng(0)
+    X = 0.5 * g.size + 0.1 * (rng.random((20, 3)) - 0.5)       # far from the periodic seam
+    mk = Markers(g, X - 0.5 * g.size)
+    mk.place(0.5 * g.size)
+    u = g.zeros_velocity()
+    grad = np.array([[0.3, -1.2, 2.0], [1.0, 0.5, -0.7], [-0.4, 0.9, 1.1]])
+    for c in range(3):
+        o = [0.0 if a == c else 0.5 for a in range(3)]
+        x = [(np.arange(g.n[a]) + o[a]) * g.h for a in range(3)]
+        xx = np.meshgrid(*x, indexing="ij")
+        u[c] = 0.7 + sum(grad[c, a] * xx[a] for a in range(3))
+    exact = 0.7 + X @ grad.T
+    assert np.max(np.abs(mk.interpolate(u) - exact)) < 1e-12
+
+
+def test_spreading_is_the_transpose_of_interpolation():
+    """<I u, F> = <u, S F> for any field and marker values (both weighted by h^3): the force a
+    marker puts on the fluid is the one it feels, so momentum is exchanged without loss."""
+    g = periodic_grid()
+    rng = np.random.default_rng(1)
+    mk = Markers(g, surface_markers(0.25, g.h))
+    mk.place(np.array([0.05, 0.97, 0.7]))                      # across the periodic seams
+    u = rng.standard_normal((3, *g.n))
+    F = rng.standard_normal((len(mk.offsets), 3))
+    lhs = float(np.sum(mk.interpolate(u) * F))
+    rhs = float(np.sum(u * mk.spread(F, g.zeros_velocity())))
+    assert abs(lhs - rhs) < 1e-12 * abs(lhs)
+    assert abs(mk.spread(F, g.zeros_velocity()).sum(axis=(1, 2, 3)) - F.sum(axis=0)).max() < 1e-12
+
+
+def test_surface_markers_are_spaced_about_one_cell():
+    h, R = 0.05, 0.4
+    X = surface_markers(R, h)
+    assert len(X) == round(np.pi / 3 * (12 * (R / h) ** 2 + 1))
+    assert np.allclose(np.linalg.norm(X, axis=1), R)
+    d = np.linalg.norm(X[:, None, :] - X[None, :, :], axis=2)
+    np.fill_diagonal(d, np.inf)
+    nearest = d.min(axis=1)
+    assert 0.8 * h < nearest.mean() < 1.2 * h, nearest.mean()
+
+
+def test_markers_refuse_walls():
+    with pytest.raises(ValueError, match="periodic"):
+        Markers(Grid(n=(8, 8, 8), h=0.1, walls=(True, False, False)), np.zeros((1, 3)))
+
+
+def test_marker_sphere_drag_does_not_depend_on_its_grid_position():
+    """Simple cubic array c = 0.064, d/h = 8, fixed sphere at the cell corner, a face centre, an
+    edge centre and the cell centre: with the markers K varies by 0.5 % (measured 3.0465, 3.0391,
+    3.0316, 3.0379); the sharp footprint's K varies by 5.9 % over such positions
+    (bench/accuracy_probe.py position).  Tolerance: the issue's 1 %."""
+    from marker_probe import marker_K
+
+    N = 16
+    h = 1.0 / N
+    K = [marker_K(0.064, N, 10 * h * h, centre=tuple(0.5 + np.array(o) * h), retraction=0.3)[0]
+         for o in ((0, 0, 0), (0.5, 0.5, 0), (0.5, 0, 0), (0.5, 0.5, 0.5))]
+    assert np.ptp(K) / np.mean(K) < 0.01, K
