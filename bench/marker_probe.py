@@ -13,8 +13,8 @@ marker forcing g with  I(u + P H S g) = V  at every marker (I interpolation, S s
 P H the projection after the viscous step), so the shell moves rigidly with the sphere's velocity V.
 The forcing is kept as the markers' multipliers (the memory, spread as a body force before the
 viscous step of the next step), in the body frame exactly since the markers move with the sphere.
-Fixed and prescribed spheres only: a free sphere needs its momentum balance with the markers,
-which is not built.
+settle: accuracy_probe's free settling sphere with the markers (the momentum balance of
+dlm/markers.py's MarkerCoupling, the predictor reduced to gravity: no contact).
 """
 from __future__ import annotations
 
@@ -29,10 +29,22 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "bench"))
 
 from accuracy_probe import ZICK_HOMSY, make_case  # noqa: E402
-from dlm.coupling import gmres  # noqa: E402
-from dlm.fluid import operators as ops  # noqa: E402
-from dlm.markers import Markers, surface_markers  # noqa: E402
+from dlm.markers import MarkerCoupling  # noqa: E402
 from dlm.simulation import Simulation  # noqa: E402
+
+
+def periodic_box(N, dt, **kw):
+    """A Simulation without particles in the periodic unit box (dlm's fluid sub-steps only)."""
+    return Simulation(make_case(domain__size_cm=[1.0, 1.0, 1.0], domain__boundaries=["periodic"] * 3,
+                                dlm__h_cm=1.0 / N, dlm__dt_max_s=dt, dlm__cfl=100.0, **kw), threads=1)
+
+
+def fluid_substeps(sim, coupling, dt, X_next):
+    """Simulation's sub-steps 1-3 with the markers' memory spread before the viscous step."""
+    sim._advect(dt)
+    coupling.apply_memory(sim.u, dt, X_next)
+    sim._viscous(dt)
+    sim._project(dt, False)
 
 
 def marker_K(c, N, dt, centre=(0.5, 0.5, 0.5), V=0.0, retraction=0.367, iterations=12,
@@ -42,46 +54,19 @@ def marker_K(c, N, dt, centre=(0.5, 0.5, 0.5), V=0.0, retraction=0.367, iteratio
     fluctuation is (max - min) / mean of the relative superficial velocity over the last window."""
     a = (3 * c / (4 * np.pi)) ** (1 / 3)
     h = 1.0 / N
-    sim = Simulation(make_case(domain__size_cm=[1.0, 1.0, 1.0], domain__boundaries=["periodic"] * 3,
-                               forcing__mean_pressure_gradient_dyn_cm3=[0, 0, -1.0],
-                               forcing__gravity_cm_s2=[0, 0, 0], dlm__h_cm=h, dlm__dt_max_s=dt,
-                               dlm__cfl=100.0), threads=1)
-    g = sim.grid
+    sim = periodic_box(N, dt, forcing__mean_pressure_gradient_dyn_cm3=[0, 0, -1.0],
+                       forcing__gravity_cm_s2=[0, 0, 0])
     nu = sim.forcing.viscosity / sim.rho_l
-    markers = Markers(g, surface_markers(a - retraction * h, h))
-    m = len(markers.offsets)
-    target = np.zeros((m, 3))
-    target[:, 2] = V
-    memory = np.zeros((m, 3))                      # the markers' multipliers, cm/s^2
-    force = g.zeros_velocity()
-    div = g.zeros()
-    fields = [g.zeros_velocity() for _ in range(iterations)]
+    mc = MarkerCoupling(sim.grid, [a], retraction, sim.helmholtz, sim.poisson, iterations, tolerance)
     sim.u[2] += V
-    centre = np.asarray(centre, dtype=float)
-
-    def product(v, k):                             # I P H S v, the response P H S v kept in slot k
-        f = fields[k]
-        markers.spread(v.reshape(m, 3), f)
-        for comp in range(3):
-            sim.helmholtz[comp].solve(f[comp], nu * dt, out=f[comp])
-        ops.divergence(f, sim.walls, h, div)
-        ops.subtract_gradient(f, sim.poisson.solve_destroying(div), sim.walls, h, 1.0)
-        return markers.interpolate(f).reshape(-1)
-
+    U_set = np.array([[0.0, 0.0, V]])
+    zero, one = np.zeros((1, 3)), np.ones(1)
     window = max(20, int(np.ceil(h / max(abs(V) * dt, 1e-30)))) if V else 20
     hist = []
     for s in range(max_steps):
-        markers.place(centre + np.array([0.0, 0.0, (s + 0.5) * dt * V]))   # time-centred
-        sim._advect(dt)                                                    # Simulation's sub-steps 1-3
-        sim.u += dt * markers.spread(memory, force)
-        sim._viscous(dt)
-        sim._project(dt, False)
-        r0 = (target - markers.interpolate(sim.u)).reshape(-1)
-        if np.any(r0):
-            x, y, _, _ = gmres(product, r0, iterations, tolerance)
-            for yk, f in zip(y, fields):
-                sim.u += yk * f
-            memory += x.reshape(m, 3) / dt
+        X = np.asarray(centre, dtype=float)[None, :] + (s + 0.5) * dt * U_set     # time-centred
+        fluid_substeps(sim, mc, dt, X)
+        mc.couple(sim.u, sim.p, X, U_set, zero, one, one, [False], U_set, sim.rho_l, nu, dt)
         hist.append(sim.u[2].mean() - V)
         if s > 2 * window and s % 10 == 0:
             m1, m0 = np.mean(hist[-window:]), np.mean(hist[-2 * window:-window])
@@ -89,6 +74,31 @@ def marker_K(c, N, dt, centre=(0.5, 0.5, 0.5), V=0.0, retraction=0.367, iteratio
                 break
     Us = float(np.mean(hist[-window:]))
     return 1.0 / (6 * np.pi * a * Us), s + 1, (max(hist[-window:]) - min(hist[-window:])) / Us
+
+
+def marker_settle(dt, t_end, N=32, retraction=0.367, iterations=12, tolerance=1e-8,
+                  centre=(0.5, 0.5, 0.5)):
+    """accuracy_probe.settle_run with the markers: a free sphere (rho_p 2, R 0.15, mu 0.1 P,
+    gravity 100 cm/s^2 along -z) from rest; (U_z, z, momentum error) at t_end, the error being
+    that of the total momentum (fluid + excess) against the gravity impulse m_e g t, relative."""
+    rho_p, R, grav = 2.0, 0.15, np.array([0.0, 0.0, -100.0])
+    sim = periodic_box(N, dt, fluid__viscosity_P=0.1, forcing__gravity_cm_s2=list(grav))
+    nu = sim.forcing.viscosity / sim.rho_l
+    mc = MarkerCoupling(sim.grid, [R], retraction, sim.helmholtz, sim.poisson, iterations, tolerance)
+    V = 4.0 / 3.0 * np.pi * R ** 3
+    m_e, I_e = np.array([(rho_p - sim.rho_l) * V]), np.array([(rho_p - sim.rho_l) * 0.4 * V * R * R])
+    X, U, W = np.array([centre], dtype=float), np.zeros((1, 3)), np.zeros((1, 3))
+    for _ in range(int(round(t_end / dt))):
+        U_pred = U + dt * grav                              # the predictor: gravity on the excess mass
+        X_half = X + 0.5 * dt * U + 0.25 * dt * dt * grav
+        fluid_substeps(sim, mc, dt, X_half)
+        U_new, W, _ = mc.couple(sim.u, sim.p, X_half, U_pred, W, m_e, I_e, [True], np.zeros((1, 3)),
+                                sim.rho_l, nu, dt)
+        X, U = X + 0.5 * dt * (U + U_new), U_new
+    n = int(round(t_end / dt))
+    total = sim.rho_l * sim.u.reshape(3, -1).sum(axis=1) * sim.grid.h ** 3 + m_e[0] * U[0]
+    impulse = m_e[0] * grav * n * dt
+    return float(U[0, 2]), float(X[0, 2]), float(np.linalg.norm(total - impulse) / np.linalg.norm(impulse))
 
 
 def cmd_position(args):
@@ -133,9 +143,24 @@ def cmd_frame(args):
                       f"{100 * (K / Kp - 1):9.2f} {100 * fl:8.2f}", flush=True)
 
 
+def cmd_settle(args):
+    print(f"marker settle probe t_end {args.t_end} N {args.N[0]} retraction {args.retraction} h")
+    res = []
+    for dt in args.dt:
+        v, z, err = marker_settle(dt, args.t_end, N=args.N[0], retraction=args.retraction)
+        res.append(v)
+        print(f"  dt {dt:.3g}  U_z {v:.6f}  z {z:.6f}  momentum error {err:.1e}", flush=True)
+    if len(res) >= 3:
+        r = (res[0] - res[1]) / (res[1] - res[2])
+        q = args.dt[0] / args.dt[1]
+        print(f"  observed order {np.log(abs(r)) / np.log(q):.2f}")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("probe", choices=("position", "frame"))
+    ap.add_argument("probe", choices=("position", "frame", "settle"))
+    ap.add_argument("--dt", type=float, nargs="+", default=[2e-3, 1e-3, 5e-4])
+    ap.add_argument("--t-end", type=float, default=0.1)
     ap.add_argument("--N", type=int, nargs="+", default=[16])
     ap.add_argument("--c", type=float, nargs="+", default=[0.064])
     ap.add_argument("--nudt", type=float, nargs="+", default=[10.0], help="nu dt / h^2")
@@ -145,7 +170,7 @@ def main():
     ap.add_argument("--random", type=int, default=0, help="position: random positions added")
     ap.add_argument("--path", type=int, default=8, help="frame: fixed positions along the path")
     args = ap.parse_args()
-    {"position": cmd_position, "frame": cmd_frame}[args.probe](args)
+    {"position": cmd_position, "frame": cmd_frame, "settle": cmd_settle}[args.probe](args)
 
 
 if __name__ == "__main__":

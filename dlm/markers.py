@@ -1,5 +1,5 @@
 """Regularised footprint: Lagrangian surface markers and a smoothed delta kernel (an experiment;
-docs/scheme.md, section 6; bench/marker_probe.py uses it).
+docs/scheme.md, section 6; bench/marker_probe.py drives it, Simulation does not use it yet).
 
 A sphere carries M markers on a shell of radius R - r_d h (the retraction r_d), spread evenly
 (Fibonacci lattice) with M from Uhlmann (2005, J. Comput. Phys. 209:448), so that their spacing
@@ -14,6 +14,19 @@ every marker position (so a uniform field is interpolated exactly and a marker f
 without loss) and its first moment vanishes, which is what makes the footprint move smoothly
 with its sphere instead of jumping from cell to cell.  With the weights h^3 on both sides the
 spreading is the transpose of the interpolation.  Periodic axes only (walls: not yet).
+
+MarkerCoupling is the implicit coupling of coupling.py on the markers: GMRES finds the marker
+forcing g (a velocity increment) with  I(u + P H S g) = U + W x r  at every marker, where a free
+sphere's (U, W) answers the forcing through its momentum balance with the excess mass and inertia,
+
+    m_e (U - U_pred) = -rho h^3 sum_l (dt Lam_l + g_l),   I_e (W - W_pred) = -rho h^3 sum_l r_l x (dt Lam_l + g_l),
+
+(the fluid inside the shell moving rigidly; Uhlmann 2005, eq. 14 with the rigid-body
+approximation), and a held or prescribed sphere moves as prescribed.  The forcing is kept per
+marker as the memory Lam (cm/s^2) and spread as a body force before the next viscous step; the
+markers move with their sphere, so the memory is in the body frame exactly.  The fluid gains
+rho h^3 sum g (the kernel sums to one; the viscous step and the projection keep the mean), the
+spheres lose it: momentum is conserved to round-off.
 """
 from __future__ import annotations
 
@@ -21,6 +34,9 @@ import math
 
 import numpy as np
 from numba import njit
+
+from .coupling import gmres
+from .fluid import operators as ops
 
 
 @njit(cache=True, inline="always")
@@ -121,3 +137,88 @@ class Markers:
     def spread(self, F, out):
         spread(np.ascontiguousarray(F), self.idx, self.w, out.reshape(-1))
         return out
+
+
+class MarkerCoupling:
+    """Surface markers on N spheres (radii R, shells at R - retraction h) and their implicit
+    coupling; ``iterations``, ``tolerance`` as for coupling.ImplicitCoupling."""
+
+    def __init__(self, grid, radii, retraction, helmholtz, poisson, iterations, tolerance=1e-8):
+        shells = [surface_markers(R - retraction * grid.h, grid.h) for R in np.asarray(radii, float)]
+        self.part = np.concatenate([np.full(len(o), p) for p, o in enumerate(shells)])
+        self.markers = Markers(grid, np.concatenate(shells))
+        self.r = self.markers.offsets                      # marker offsets from the centres
+        self.N, self.M = len(shells), len(self.part)
+        self.grid, self.helmholtz, self.poisson = grid, helmholtz, poisson
+        self.iterations, self.tolerance = int(iterations), float(tolerance)
+        self.memory = np.zeros((self.M, 3))
+        self._force = grid.zeros_velocity()
+        self._div = grid.zeros()
+        self._fields = [grid.zeros_velocity() for _ in range(self.iterations)]
+        self._phis = [grid.zeros() for _ in range(self.iterations)]
+        self.last_iterations, self.last_reduction = 0, 1.0
+
+    def place(self, X):
+        """Kernel weights for the markers about the centres X (N, 3)."""
+        self.markers.offsets = np.ascontiguousarray(np.asarray(X, float)[self.part] + self.r)
+        self.markers.place(np.zeros(3))
+        self.markers.offsets = self.r
+
+    def apply_memory(self, u, dt, X_next):
+        """u += dt S Lam with the markers about X_next, the centres expected at the coupling."""
+        self.place(X_next)
+        u += dt * self.markers.spread(self.memory, self._force)
+
+    def _sums(self, a):
+        """Per sphere: sum of a (M, 3) and of r x a, shape (N, 6)."""
+        out = np.zeros((self.N, 6))
+        np.add.at(out, self.part, np.hstack([a, np.cross(self.r, a)]))
+        return out
+
+    def _rigid(self, x):
+        """U + W x r at the markers for the spheres' 6-vectors x (N, 6)."""
+        return x[self.part, :3] + np.cross(x[self.part, 3:], self.r)
+
+    def couple(self, u, p, X, U_pred, W_pred, m_e, I_e, free, U_set, rho, nu, dt):
+        """The coupling at the centres X: adds P H S g to u and rho phi_g / dt to p, g / dt to the
+        memory.  Returns (U, W, impulse): the spheres' velocities and the impulse the fluid gave
+        each (for held ones: minus the momentum they took from it)."""
+        self.place(X)
+        h3 = self.grid.h ** 3
+        free = np.asarray(free, bool)
+        mass = np.zeros((self.N, 6))                         # response per unit forcing; 0 if held
+        mass[free, :3] = (rho * h3 / np.asarray(m_e, float)[free])[:, None]
+        mass[free, 3:] = (rho * h3 / np.asarray(I_e, float)[free])[:, None]
+
+        def response(g):                                    # the spheres' (U, W) change for g
+            return -mass * self._sums(g)
+
+        x0 = np.where(free[:, None], np.hstack([U_pred, W_pred]) + dt * response(self.memory),
+                      np.hstack([U_set, np.zeros_like(U_set)]))
+        r0 = (self._rigid(x0) - self.markers.interpolate(u)).reshape(-1)
+        g = np.zeros((self.M, 3))
+        self.last_iterations, self.last_reduction = 0, 0.0
+        if np.any(r0):
+            walls = np.array(self.grid.walls)
+
+            def product(v, k):                               # (I P H S - J x_lin) v
+                f, ph = self._fields[k], self._phis[k]
+                v = v.reshape(self.M, 3)
+                self.markers.spread(v, f)
+                for c in range(3):
+                    self.helmholtz[c].solve(f[c], nu * dt, out=f[c])
+                ops.divergence(f, walls, self.grid.h, self._div)
+                ph[...] = self.poisson.solve_destroying(self._div)
+                ops.subtract_gradient(f, ph, walls, self.grid.h, 1.0)
+                return (self.markers.interpolate(f) - self._rigid(response(v))).reshape(-1)
+
+            g, y, self.last_iterations, self.last_reduction = gmres(product, r0, self.iterations,
+                                                                    self.tolerance)
+            g = g.reshape(self.M, 3)
+            for yk, f, ph in zip(y, self._fields, self._phis):
+                u += yk * f
+                p += (rho / dt * yk) * ph
+        self.memory += g / dt
+        x = x0 + response(g)
+        impulse = -rho * h3 * dt * self._sums(self.memory)[:, :3]
+        return x[:, :3], x[:, 3:], impulse

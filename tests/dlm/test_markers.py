@@ -1,7 +1,7 @@
 """The regularised footprint of dlm/markers.py (an experiment; docs/scheme.md, section 6): the
 kernel has the properties Roma et al. (1999) built it from, spreading is the transpose of
 interpolation, and a sphere of markers has a drag that does not depend on where it sits on the
-grid, where the sharp footprint's varies by 6 %."""
+grid, where the sharp footprint's varies by 4 %."""
 import sys
 from pathlib import Path
 
@@ -80,8 +80,8 @@ def test_markers_refuse_walls():
 def test_marker_sphere_drag_does_not_depend_on_its_grid_position():
     """Simple cubic array c = 0.064, d/h = 8, fixed sphere at the cell corner, a face centre, an
     edge centre and the cell centre: with the markers K varies by 0.5 % (measured 3.0465, 3.0391,
-    3.0316, 3.0379); the sharp footprint's K varies by 5.9 % over such positions
-    (bench/accuracy_probe.py position).  Tolerance: the issue's 1 %."""
+    3.0316, 3.0379); the sharp footprint's by 4.3 % over the same four (2.6965, 2.7595, 2.8157,
+    2.7716; bench/accuracy_probe.py).  Tolerance: the issue's 1 %."""
     from marker_probe import marker_K
 
     N = 16
@@ -89,3 +89,16 @@ def test_marker_sphere_drag_does_not_depend_on_its_grid_position():
     K = [marker_K(0.064, N, 10 * h * h, centre=tuple(0.5 + np.array(o) * h), retraction=0.3)[0]
          for o in ((0, 0, 0), (0.5, 0.5, 0), (0.5, 0, 0), (0.5, 0.5, 0.5))]
     assert np.ptp(K) / np.mean(K) < 0.01, K
+
+
+def test_marker_coupling_conserves_momentum_and_a_settling_sphere_converges_in_dt():
+    """The free settling sphere of accuracy_probe (N = 16 here, t = 0.05 s): the total momentum of
+    fluid and excess mass equals the gravity impulse m_e g t to round-off (1e-10), and U_z changes
+    by less than 0.5 % when dt is halved (measured at N = 32, t = 0.1 s: -1.598978 / -1.601206 /
+    -1.602515 cm/s for dt 2e-3 / 1e-3 / 5e-4, changes 0.14 and 0.08 %)."""
+    from marker_probe import marker_settle
+
+    v1, _, err1 = marker_settle(2e-3, 0.05, N=16)
+    v2, _, err2 = marker_settle(1e-3, 0.05, N=16)
+    assert err1 < 1e-10 and err2 < 1e-10, (err1, err2)
+    assert v1 < -0.5 and abs(v2 / v1 - 1) < 5e-3, (v1, v2)
