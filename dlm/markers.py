@@ -13,7 +13,9 @@ on each velocity component's own (staggered) points.  The kernel sums to one ove
 every marker position (so a uniform field is interpolated exactly and a marker force is spread
 without loss) and its first moment vanishes, which is what makes the footprint move smoothly
 with its sphere instead of jumping from cell to cell.  With the weights h^3 on both sides the
-spreading is the transpose of the interpolation.  Periodic axes only (walls: not yet).
+spreading is the transpose of the interpolation.  At a no-slip wall the kernel's support is
+folded onto the odd mirror images of the points beyond it (the ghost values of the grid), so a
+field linear in the distance from the wall and zero on it is still interpolated exactly.
 
 MarkerCoupling is the implicit coupling of coupling.py on the markers: GMRES finds the marker
 forcing g (a velocity increment) with  I(u + P H S g) = U + W x r  at every marker, where a free
@@ -61,11 +63,34 @@ def surface_markers(radius, h):
                                      np.sin(polar) * np.sin(azimuth), np.cos(polar)])
 
 
+@njit(cache=True, inline="always")
+def _fold(i, n, wall, normal):
+    """(stored index, sign, keep) of grid index i on an axis of n cells: periodic wrap, or at
+    no-slip walls the odd mirror image (a ghost holds minus its mirror point; the normal
+    component's wall faces 0 and n hold zero and are dropped)."""
+    if not wall:
+        return i % n, 1.0, True
+    if normal:
+        if i == 0 or i == n:
+            return 0, 0.0, False
+        if i < 0:
+            return -i, -1.0, True
+        if i > n:
+            return 2 * n - i, -1.0, True
+        return i, 1.0, True
+    if i < 0:
+        return -1 - i, -1.0, True
+    if i >= n:
+        return 2 * n - 1 - i, -1.0, True
+    return i, 1.0, True
+
+
 @njit(cache=True)
-def kernel_weights(X, h, n, idx, w):
+def kernel_weights(X, h, n, walls, idx, w):
     """For each marker l at X[l] and component c: the 27 grid points of its support, as flat
-    indices into a (3, n0, n1, n2) velocity array (periodic wrap), and their weights
-    phi phi phi (summing to one)."""
+    indices into a (3, n0, n1, n2) velocity array, and their weights phi phi phi (summing to one
+    away from walls).  Periodic axes wrap; at walls the support is folded onto the odd mirror
+    images (no-slip), with negative weights, so interpolation and spreading stay transposes."""
     for l in range(X.shape[0]):
         for c in range(3):
             o0 = 0.0 if c == 0 else 0.5
@@ -77,15 +102,15 @@ def kernel_weights(X, h, n, idx, w):
             b2 = int(math.floor(s2 + 0.5)) - 1
             e = 0
             for di in range(3):
-                i = b0 + di
-                wi = roma(s0 - i)
+                i, si, ki = _fold(b0 + di, n[0], walls[0], c == 0)
+                wi = si * roma(s0 - (b0 + di)) if ki else 0.0
                 for dj in range(3):
-                    j = b1 + dj
-                    wj = wi * roma(s1 - j)
+                    j, sj, kj = _fold(b1 + dj, n[1], walls[1], c == 1)
+                    wj = wi * (sj * roma(s1 - (b1 + dj)) if kj else 0.0)
                     for dk in range(3):
-                        k = b2 + dk
-                        idx[l, c, e] = ((c * n[0] + i % n[0]) * n[1] + j % n[1]) * n[2] + k % n[2]
-                        w[l, c, e] = wj * roma(s2 - k)
+                        k, sk, kk = _fold(b2 + dk, n[2], walls[2], c == 2)
+                        idx[l, c, e] = ((c * n[0] + i) * n[1] + j) * n[2] + k
+                        w[l, c, e] = wj * (sk * roma(s2 - (b2 + dk)) if kk else 0.0)
                         e += 1
 
 
@@ -116,9 +141,8 @@ class Markers:
     """The markers of one sphere at a centre, with their kernel weights on a grid."""
 
     def __init__(self, grid, offsets):
-        if any(grid.walls):
-            raise ValueError("markers: periodic axes only (walls are not supported yet)")
         self.grid = grid
+        self.walls = np.array(grid.walls)
         self.offsets = np.ascontiguousarray(offsets, dtype=float)
         self.n = np.array(grid.n, dtype=np.int64)
         m = len(self.offsets)
@@ -126,10 +150,12 @@ class Markers:
         self.w = np.zeros((m, 3, 27))
 
     def place(self, centre):
-        """Kernel weights for the markers about this centre (wrapped into the box)."""
-        X = np.ascontiguousarray((np.asarray(centre, dtype=float)[None, :] + self.offsets)
-                                 % self.grid.size)
-        kernel_weights(X, self.grid.h, self.n, self.idx, self.w)
+        """Kernel weights for the markers about this centre (wrapped into the box along periodic
+        axes)."""
+        X = np.asarray(centre, dtype=float)[None, :] + self.offsets
+        L = self.grid.size
+        X = np.ascontiguousarray(np.where(self.walls, X, X % L))
+        kernel_weights(X, self.grid.h, self.n, self.walls, self.idx, self.w)
 
     def interpolate(self, u):
         return interpolate(u.reshape(-1), self.idx, self.w, np.empty((len(self.offsets), 3)))

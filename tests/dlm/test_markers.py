@@ -72,9 +72,42 @@ def test_surface_markers_are_spaced_about_one_cell():
     assert 0.8 * h < nearest.mean() < 1.2 * h, nearest.mean()
 
 
-def test_markers_refuse_walls():
-    with pytest.raises(ValueError, match="periodic"):
-        Markers(Grid(n=(8, 8, 8), h=0.1, walls=(True, False, False)), np.zeros((1, 3)))
+def wall_grid():
+    return Grid(n=(12, 10, 14), h=0.1, walls=(True, True, False))
+
+
+def test_spreading_is_the_transpose_of_interpolation_at_walls():
+    """Markers within the kernel's reach of two walls and their corner (folded supports)."""
+    g = wall_grid()
+    rng = np.random.default_rng(2)
+    mk = Markers(g, surface_markers(0.25, g.h))
+    mk.place(np.array([0.27, 0.3, 0.7]))                       # 0.02 cm from both walls
+    u = rng.standard_normal((3, *g.n))
+    u[0, 0], u[1, :, 0] = 0.0, 0.0                             # the wall faces hold zero
+    F = rng.standard_normal((len(mk.offsets), 3))
+    S = mk.spread(F, g.zeros_velocity())
+    assert abs(np.sum(mk.interpolate(u) * F) - np.sum(u * S)) < 1e-12 * np.sum(np.abs(u * S))
+    assert not S[0, 0].any() and not S[1, :, 0].any()          # nothing is spread onto a wall face
+
+
+def test_interpolation_near_walls_is_exact_for_a_no_slip_field():
+    """u_c = b_c x y with walls at x = 0 and y = 0: every component vanishes on both walls and is
+    odd about them, as the no-slip ghosts are, and the kernel reproduces bilinear fields (tensor
+    product of 1-D kernels exact for linear ones), so the interpolation must be exact up to
+    markers 0.05 h from the walls and in their corner."""
+    g = wall_grid()
+    rng = np.random.default_rng(4)
+    X = np.column_stack([rng.uniform(0.005, 0.3, 30), rng.uniform(0.005, 0.3, 30), rng.uniform(0.3, 1.1, 30)])
+    mk = Markers(g, X)
+    mk.place(np.zeros(3))
+    u = g.zeros_velocity()
+    coef = np.array([1.7, -0.6, 0.9])
+    for c in range(3):
+        o = [0.0 if a == c else 0.5 for a in range(3)]
+        x = np.meshgrid(*[(np.arange(g.n[a]) + o[a]) * g.h for a in range(3)], indexing="ij")
+        u[c] = coef[c] * x[0] * x[1]
+    exact = coef[None, :] * (X[:, 0] * X[:, 1])[:, None]
+    assert np.max(np.abs(mk.interpolate(u) - exact)) < 1e-12
 
 
 def test_marker_sphere_drag_does_not_depend_on_its_grid_position():
