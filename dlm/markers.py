@@ -39,6 +39,7 @@ from numba import njit
 
 from .coupling import gmres
 from .fluid import operators as ops
+from .geometry import sphere_inertia_per_density, sphere_volume
 
 
 @njit(cache=True, inline="always")
@@ -167,10 +168,19 @@ class Markers:
 
 class MarkerCoupling:
     """Surface markers on N spheres (radii R, shells at R - retraction h) and their implicit
-    coupling; ``iterations``, ``tolerance`` as for coupling.ImplicitCoupling."""
+    coupling; ``iterations``, ``tolerance`` as for coupling.ImplicitCoupling.
+
+    In Simulation (``dlm.footprint: markers``) it plays the parts of both the closed-form
+    constraint and the coupling of the grid footprint: apply_memory (sub-step 1), correct
+    (sub-step 5: the coupling, which also yields the spheres' velocities) and apply (sub-step 6:
+    returns them), and its memory goes to the checkpoint as Lam (set_memory)."""
 
     def __init__(self, grid, radii, retraction, helmholtz, poisson, iterations, tolerance=1e-8):
-        shells = [surface_markers(R - retraction * grid.h, grid.h) for R in np.asarray(radii, float)]
+        self.R = np.ascontiguousarray(radii, dtype=float)
+        self.Rf, self.w = self.R, 0.0                       # the output indicator: the spheres
+        self.V = sphere_volume(self.R)
+        self.I_per_rho = sphere_inertia_per_density(self.R)
+        shells = [surface_markers(R - retraction * grid.h, grid.h) for R in self.R]
         self.part = np.concatenate([np.full(len(o), p) for p, o in enumerate(shells)])
         self.markers = Markers(grid, np.concatenate(shells))
         self.r = self.markers.offsets                      # marker offsets from the centres
@@ -190,10 +200,31 @@ class MarkerCoupling:
         self.markers.place(np.zeros(3))
         self.markers.offsets = self.r
 
-    def apply_memory(self, u, dt, X_next):
-        """u += dt S Lam with the markers about X_next, the centres expected at the coupling."""
-        self.place(X_next)
-        u += dt * self.markers.spread(self.memory, self._force)
+    def apply_memory(self, u, dt, U=None, X_next=None):
+        """u += dt S Lam with the markers about X_next, the centres expected at the coupling
+        (U, the velocities, is not needed: the memory moves with the markers)."""
+        if self.M:
+            self.place(X_next)
+            u += dt * self.markers.spread(self.memory, self._force)
+
+    # -- Simulation's sub-steps 5 and 6, and the checkpoint -----------------------------------------
+    def correct(self, u, p, X, U_pred, W_pred, rho_p, rho_l, free, U_set, dt, nu):
+        """Sub-step 5: the coupling; keeps the spheres' (U, W, impulse) for apply()."""
+        m_e, I_e = (rho_p - rho_l) * self.V, (rho_p - rho_l) * self.I_per_rho
+        self._result = self.couple(u, p, X, U_pred, W_pred, m_e, I_e, free, U_set, rho_l, nu, dt)
+
+    def apply(self, u, X, U_pred, W_pred, rho_p, rho_l, free, U_set, dt):
+        """Sub-step 6: nothing is left to constrain; the velocities the coupling found."""
+        return self._result
+
+    @property
+    def Lam(self):
+        return self.memory
+
+    lo = Inc = np.zeros(0)
+
+    def set_memory(self, Lam, lo=None, Inc=None):
+        self.memory[...] = Lam
 
     def _sums(self, a):
         """Per sphere: sum of a (M, 3) and of r x a, shape (N, 6)."""

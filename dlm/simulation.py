@@ -43,6 +43,7 @@ from slugflow.case import flow_axis, particle_positions
 
 from .constraint import RigidBodyConstraint
 from .coupling import ImplicitCoupling
+from .markers import MarkerCoupling
 from .forcing import Forcing
 from .fluid import operators as ops
 from .fluid.fastsolve import HelmholtzSolver, PoissonSolver
@@ -119,16 +120,20 @@ class Simulation:
         self.W = np.zeros((n_p, 3))
         self.impulse = np.zeros((n_p, 3))
         self.contact = Contact.from_case(case, self.domain, g.h)
-        self.constraint = RigidBodyConstraint(g, self.R, case["dlm"]["indicator_width_h"],
-                                              memory=case["dlm"]["multiplier_memory"],
-                                              offset_h=case["dlm"]["footprint_offset_h"],
-                                              memory_frame=case["dlm"]["multiplier_memory_frame"],
-                                              extrapolate=self._extrapolated(case),
-                                              footprint=case["dlm"]["footprint"],
-                                              confine=case["dlm"]["coupling_iterations"] > 0)
-        iters = case["dlm"]["coupling_iterations"]
-        self.coupling = ImplicitCoupling(g, self.helmholtz, self.poisson, self.constraint, iters,
-                                         case["dlm"]["coupling_tolerance"]) if iters else None
+        iters, tol = case["dlm"]["coupling_iterations"], case["dlm"]["coupling_tolerance"]
+        if case["dlm"]["footprint"] == "markers":     # one object plays both parts (markers.py)
+            self.constraint = self.coupling = MarkerCoupling(
+                g, self.R, case["dlm"]["marker_retraction_h"], self.helmholtz, self.poisson, iters, tol)
+        else:
+            self.constraint = RigidBodyConstraint(g, self.R, case["dlm"]["indicator_width_h"],
+                                                  memory=case["dlm"]["multiplier_memory"],
+                                                  offset_h=case["dlm"]["footprint_offset_h"],
+                                                  memory_frame=case["dlm"]["multiplier_memory_frame"],
+                                                  extrapolate=self._extrapolated(case),
+                                                  footprint=case["dlm"]["footprint"],
+                                                  confine=iters > 0)
+            self.coupling = ImplicitCoupling(g, self.helmholtz, self.poisson, self.constraint, iters,
+                                             tol) if iters else None
         self.t = 0.0
         self.step_count = 0
         self.timers = dict.fromkeys(SUBSTEPS, 0.0)

@@ -125,9 +125,14 @@ SCHEMA = {
         "time_scheme": F("str", default="incremental", choices=("thesis", "incremental", "rotational"),
                          doc="pressure projection: thesis (non-incremental), incremental or "
                              "rotational pressure correction (dlm/timescheme.py, docs/scheme.md)"),
-        "footprint": F("str", default="radius", choices=("radius", "volume"),
+        "footprint": F("str", default="radius", choices=("radius", "volume", "markers"),
                        doc="sharp footprint: the points within R + offset (radius), or as many points "
-                           "as that sphere holds cells, nearest first (volume; docs/scheme.md)"),
+                           "as that sphere holds cells, nearest first (volume); or surface markers "
+                           "with a smoothed kernel (markers, needs the coupling: dlm/markers.py; "
+                           "docs/scheme.md, section 6)"),
+        "marker_retraction_h": F("float", default=0.367, unit="h", nonneg=True,
+                                 doc="markers: the shell lies at R - retraction x h (calibrated on "
+                                     "c = 0.064 at d/h = 16, docs/scheme.md section 6)"),
         "multiplier_memory_extrapolation": F("str", default="prescribed", choices=("none", "prescribed", "all"),
                                              doc="multipliers extrapolated linearly in time for no, "
                                                  "fixed/prescribed, or all particles (docs/scheme.md)"),
@@ -539,6 +544,13 @@ def _check_run(src, case):
     if case["dlm"]["coupling_iterations"] and not case["dlm"]["multiplier_memory"]:
         _fail(src, "dlm.coupling_iterations", case["dlm"]["coupling_iterations"], "",
               "the implicit coupling stores its forcing with the multipliers; needs dlm.multiplier_memory: true")
+    if case["dlm"]["footprint"] == "markers" and not case["dlm"]["coupling_iterations"]:
+        _fail(src, "dlm.footprint", "markers", "",
+              "needs the implicit coupling (dlm.coupling_iterations > 0): the markers have no closed form")
+    if case["dlm"]["footprint"] == "markers" and not (
+            case["dlm"]["marker_retraction_h"] * case["dlm"]["h_cm"] < case["particles"]["radius_cm"]):
+        _fail(src, "dlm.marker_retraction_h", case["dlm"]["marker_retraction_h"], "h",
+              "must leave the marker shell inside the sphere (retraction x h < particles.radius_cm)")
     if not case["dlm"]["coupling_tolerance"] < 1:
         _fail(src, "dlm.coupling_tolerance", case["dlm"]["coupling_tolerance"], "",
               "must be below 1 (the factor by which the coupling's residual falls)")

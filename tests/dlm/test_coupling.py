@@ -58,15 +58,17 @@ def test_converged_forcing_leaves_the_closed_form_nothing_to_correct(walls):
     assert np.array_equal(U[1], U_set[1]) and np.all(W[1] == 0.0)
 
 
-def test_coupling_keeps_the_total_momentum():
+@pytest.mark.parametrize("footprint", ["radius", "markers"])
+def test_coupling_keeps_the_total_momentum(footprint):
     """Fully periodic box with free spheres: the coupling's forcing is charged to the particles,
-    so fluid + particle momentum still changes only by the body forces' impulse (to round-off)."""
+    so fluid + particle momentum still changes only by the body forces' impulse (to round-off),
+    with the grid footprint and with the surface markers (dlm/markers.py)."""
     from accuracy_probe import make_case
     from dlm.geometry import sphere_volume
     from dlm.simulation import Simulation
 
     pos = [[0.3, 0.3, 0.3], [0.62, 0.35, 0.5]]
-    case = make_case(["dlm.coupling_iterations=3"], domain__size_cm=[1.0, 1.0, 1.0],
+    case = make_case(["dlm.coupling_iterations=3", f"dlm.footprint={footprint}"], domain__size_cm=[1.0, 1.0, 1.0],
                      domain__boundaries=["periodic"] * 3, particles__radius_cm=0.12,
                      particles__density_g_cm3=1.5, particles__arrangement={"type": "list", "positions_cm": pos},
                      forcing__mean_pressure_gradient_dyn_cm3=[0, 30.0, -50.0],
@@ -125,6 +127,9 @@ def test_coupled_moving_array_has_the_drag_of_the_fixed_array_along_its_path():
 @pytest.mark.parametrize("overrides, key", [
     (["dlm.coupling_iterations=2", "dlm.multiplier_memory=false"], "dlm.coupling_iterations"),
     (["dlm.coupling_tolerance=1.5"], "dlm.coupling_tolerance"),
+    (["dlm.footprint=markers"], "dlm.footprint"),
+    (["dlm.footprint=markers", "dlm.coupling_iterations=2", "dlm.marker_retraction_h=4"],
+     "dlm.marker_retraction_h"),
     (["dlm.coupling_iterations=-1"], "dlm.coupling_iterations"),
 ])
 def test_bad_coupling_keys_are_refused_with_one_line(overrides, key):

@@ -135,3 +135,30 @@ def test_marker_coupling_conserves_momentum_and_a_settling_sphere_converges_in_d
     v2, _, err2 = marker_settle(1e-3, 0.05, N=16)
     assert err1 < 1e-10 and err2 < 1e-10, (err1, err2)
     assert v1 < -0.5 and abs(v2 / v1 - 1) < 5e-3, (v1, v2)
+
+
+def test_marker_footprint_resumes_bit_identically(tmp_path):
+    """dlm.footprint: markers in Simulation: the markers' memory is the checkpointed state (their
+    positions follow from the centres), so a run restored mid-way continues bit for bit; two free
+    spheres between walls."""
+    from accuracy_probe import make_case
+    from dlm.io.checkpoint import load_checkpoint, save_checkpoint
+    from dlm.simulation import Simulation
+
+    case = make_case(["dlm.coupling_iterations=2", "dlm.footprint=markers"], domain__size_cm=[1.0, 1.0, 1.0],
+                     domain__boundaries=["wall", "periodic", "periodic"], particles__radius_cm=0.15,
+                     particles__density_g_cm3=2.0,
+                     particles__arrangement={"type": "list", "positions_cm": [[0.3, 0.5, 0.5], [0.7, 0.4, 0.6]]},
+                     forcing__mean_pressure_gradient_dyn_cm3=[0, 0, -20.0], forcing__gravity_cm_s2=[-100.0, 0, 0],
+                     dlm__h_cm=1.0 / 16)
+    a = Simulation(case, threads=1)
+    for _ in range(8):
+        a.step(2e-3)
+    save_checkpoint(tmp_path / "c.npz", {"sim": a.state()})
+    assert np.any(a.constraint.Lam != 0) and np.max(np.abs(a.U)) > 0.05
+    b = Simulation(case, threads=1)
+    b.restore(load_checkpoint(tmp_path / "c.npz")["sim"])
+    for _ in range(8):
+        a.step(2e-3)
+        b.step(2e-3)
+    assert np.array_equal(a.u, b.u) and np.array_equal(a.X, b.X) and np.array_equal(a.U, b.U)
