@@ -42,7 +42,7 @@ def periodic_box(N, dt, **kw):
 def fluid_substeps(sim, coupling, dt, X_next):
     """Simulation's sub-steps 1-3 with the markers' memory spread before the viscous step."""
     sim._advect(dt)
-    coupling.apply_memory(sim.u, dt, X_next)
+    coupling.apply_memory(sim.u, dt, X_next=X_next)
     sim._viscous(dt)
     sim._project(dt, False)
 

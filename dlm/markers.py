@@ -151,9 +151,9 @@ class Markers:
         self.w = np.zeros((m, 3, 27))
 
     def place(self, centre):
-        """Kernel weights for the markers about this centre (wrapped into the box along periodic
-        axes)."""
-        X = np.asarray(centre, dtype=float)[None, :] + self.offsets
+        """Kernel weights for the markers about this centre, or about one centre per marker
+        (shape (M, 3)); wrapped into the box along periodic axes."""
+        X = np.asarray(centre, dtype=float) + self.offsets
         L = self.grid.size
         X = np.ascontiguousarray(np.where(self.walls, X, X % L))
         kernel_weights(X, self.grid.h, self.n, self.walls, self.idx, self.w)
@@ -196,9 +196,7 @@ class MarkerCoupling:
 
     def place(self, X):
         """Kernel weights for the markers about the centres X (N, 3)."""
-        self.markers.offsets = np.ascontiguousarray(np.asarray(X, float)[self.part] + self.r)
-        self.markers.place(np.zeros(3))
-        self.markers.offsets = self.r
+        self.markers.place(np.asarray(X, dtype=float)[self.part])
 
     def apply_memory(self, u, dt, U=None, X_next=None):
         """u += dt S Lam with the markers about X_next, the centres expected at the coupling
