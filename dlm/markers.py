@@ -35,7 +35,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from .coupling import gmres
 from .fluid import operators as ops
@@ -86,13 +86,13 @@ def _fold(i, n, wall, normal):
     return i, 1.0, True
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def kernel_weights(X, h, n, walls, idx, w):
     """For each marker l at X[l] and component c: the 27 grid points of its support, as flat
     indices into a (3, n0, n1, n2) velocity array, and their weights phi phi phi (summing to one
     away from walls).  Periodic axes wrap; at walls the support is folded onto the odd mirror
     images (no-slip), with negative weights, so interpolation and spreading stay transposes."""
-    for l in range(X.shape[0]):
+    for l in prange(X.shape[0]):
         for c in range(3):
             o0 = 0.0 if c == 0 else 0.5
             o1 = 0.0 if c == 1 else 0.5
@@ -136,6 +136,20 @@ def spread(F, idx, w, out_flat):
             for e in range(27):
                 out_flat[idx[l, c, e]] += w[l, c, e] * F[l, c]
     return out_flat
+
+
+@njit(cache=True)
+def sphere_sums(part, r, a, out):
+    """out[p] += (a_l, r_l x a_l) over the markers l of sphere p."""
+    for l in range(a.shape[0]):
+        p = part[l]
+        out[p, 0] += a[l, 0]
+        out[p, 1] += a[l, 1]
+        out[p, 2] += a[l, 2]
+        out[p, 3] += r[l, 1] * a[l, 2] - r[l, 2] * a[l, 1]
+        out[p, 4] += r[l, 2] * a[l, 0] - r[l, 0] * a[l, 2]
+        out[p, 5] += r[l, 0] * a[l, 1] - r[l, 1] * a[l, 0]
+    return out
 
 
 class Markers:
@@ -226,9 +240,7 @@ class MarkerCoupling:
 
     def _sums(self, a):
         """Per sphere: sum of a (M, 3) and of r x a, shape (N, 6)."""
-        out = np.zeros((self.N, 6))
-        np.add.at(out, self.part, np.hstack([a, np.cross(self.r, a)]))
-        return out
+        return sphere_sums(self.part, self.r, np.ascontiguousarray(a), np.zeros((self.N, 6)))
 
     def _rigid(self, x):
         """U + W x r at the markers for the spheres' 6-vectors x (N, 6)."""
