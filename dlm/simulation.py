@@ -15,7 +15,9 @@ Step n -> n+1 (dt adaptive from a CFL number):
      whose response through the viscous step and the projection leaves nothing for step 6 to
      correct; u += P H g (off by default: docs/scheme.md, section 5)
   6. rigid-body constraint in closed form at X^{n+1/2} (eq. 30 with the L2 inner product,
-     constraint.py): U^{n+1}, w^{n+1}, and u^{n+1} = U + w x r inside the particles
+     constraint.py): U^{n+1}, w^{n+1}, and u^{n+1} = U + w x r inside the particles.
+     With dlm.footprint: markers, the memory of 1 and steps 5-6 are those of surface markers with
+     a smoothed kernel (markers.py: the coupling finds U^{n+1}, w^{n+1}; docs/scheme.md, section 6)
   7. positions: X^{n+1} = X^n + dt (U^n + U^{n+1})/2.  The thesis's eq. 31 (option 'thesis') adds
      F' dt^2 / (2 m_e) on top, although U^{n+1} already carries the collision impulse: a sphere
      resting on a wall then has X fixed but U = -F' dt/(2 m_e) != 0 (-0.18 cm/s measured for
