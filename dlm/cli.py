@@ -47,7 +47,8 @@ def _load(path, overrides, threads=None, max_memory_gib=None):
             raise CaseError(f"{src}: {where} = {n}: must be in 0..{cores} (0 = all {cores} cores)")
     from slugflow.case import particle_positions
     n_particles = len(particle_positions(case))
-    need = sizes.estimate_bytes(grid, n_particles, case["particles"]["radius_cm"])
+    need = sizes.estimate_bytes(grid, n_particles, case["particles"]["radius_cm"],
+                                case["dlm"]["coupling_iterations"])
     have = max_memory_gib * 2 ** 30 if max_memory_gib else sizes.available_bytes()
     if have is not None and need > have:
         raise CaseError(f"{src}: key 'dlm.h_cm' = {grid.h} cm: grid {grid.n[0]} x {grid.n[1]} x {grid.n[2]} "
