@@ -154,21 +154,46 @@ def gmres(product, b, k_max, tol):
     return x, y, k + 1, reduction
 
 
+class Responses:
+    """The fluid's responses P H f to a forcing f, one slot per GMRES iteration (coupling.py and
+    markers.py): the caller spreads the forcing into ``fields[k]``, solve(k) turns it in place into
+    P H f (3 Helmholtz solves and 1 Poisson solve) and keeps the projection potential in
+    ``phis[k]``; add() puts sum_k y_k P H f_k into u and rho / dt sum_k y_k phi_k into p."""
+
+    def __init__(self, grid, helmholtz, poisson, slots):
+        self.grid, self.helmholtz, self.poisson = grid, helmholtz, poisson
+        self.walls = np.array(grid.walls)
+        self.fields = [grid.zeros_velocity() for _ in range(slots)]
+        self.phis = [grid.zeros() for _ in range(slots)]
+        self._div = grid.zeros()
+
+    def solve(self, k, nu, dt):
+        f, phi = self.fields[k], self.phis[k]
+        for c in range(3):
+            self.helmholtz[c].solve(f[c], nu * dt, out=f[c])
+        ops.divergence(f, self.walls, self.grid.h, self._div)
+        phi[...] = self.poisson.solve_destroying(self._div)
+        ops.subtract_gradient(f, phi, self.walls, self.grid.h, 1.0)
+        return f
+
+    def add(self, u, p, y, rho, dt):
+        for yk, f, phi in zip(y, self.fields, self.phis):
+            add_scaled(u, f, yk)
+            add_scaled(p, phi, (rho / dt) * yk)
+
+
 class ImplicitCoupling:
     """GMRES on the footprint forcing before the closed-form constraint (module docstring).
     ``iterations``: the most GMRES iterations (products P H g) per step; ``tolerance``: stop
     earlier once the residual has fallen by this factor."""
 
     def __init__(self, grid, helmholtz, poisson, constraint, iterations, tolerance):
-        self.grid, self.helmholtz, self.poisson, self.con = grid, helmholtz, poisson, constraint
+        self.grid, self.con = grid, constraint
         self.iterations = int(iterations)
         self.tolerance = float(tolerance)
         self.n = np.array(grid.n, dtype=np.int64)
         self.walls = np.array(grid.walls)
-        self._div = grid.zeros()
-        # the Krylov vectors' responses P H v_k and their potentials, one per iteration
-        self._fields = [grid.zeros_velocity() for _ in range(self.iterations)]
-        self._phis = [grid.zeros() for _ in range(self.iterations)]
+        self.responses = Responses(grid, helmholtz, poisson, self.iterations)
         self.last_iterations = 0
         self.last_reduction = 1.0
         cap = constraint.Lam.shape[0] * 3 * constraint.Lam.shape[2] ** 3
@@ -181,16 +206,6 @@ class ImplicitCoupling:
         self._count = np.zeros(constraint.Lam.shape[0], dtype=np.int64)
 
     # -- the pieces of the product ---------------------------------------------------------------
-    def _response(self, g, nu, dt, f, phi):
-        """P H g for g on the footprint points, into the velocity field f and the projection
-        potential phi."""
-        scatter(g, self.comp, self.ijk, f)
-        for c in range(3):
-            self.helmholtz[c].solve(f[c], nu * dt, out=f[c])
-        ops.divergence(f, self.walls, self.grid.h, self._div)
-        phi[...] = self.poisson.solve_destroying(self._div)
-        ops.subtract_gradient(f, phi, self.walls, self.grid.h, 1.0)
-
     def _gather(self, v):
         return gather(v, self.comp, self.ijk, np.empty(len(self.comp)))
 
@@ -232,13 +247,10 @@ class ImplicitCoupling:
             return
 
         def product(v, k):                       # -L v, the response P H v kept in slot k
-            f, ph = self._fields[k], self._phis[k]
-            self._response(v, nu, dt, f, ph)
-            return -self._linear(self._gather(f), v)
+            scatter(v, self.comp, self.ijk, self.responses.fields[k])
+            return -self._linear(self._gather(self.responses.solve(k, nu, dt)), v)
 
         g, y, self.last_iterations, self.last_reduction = gmres(product, r0, self.iterations,
                                                                 self.tolerance)
-        for yi, f, ph in zip(y, self._fields, self._phis):
-            add_scaled(u, f, yi)
-            add_scaled(p, ph, (rho_l / dt) * yi)
+        self.responses.add(u, p, y, rho_l, dt)
         con.add_memory(self.part, self.comp, self.unwrapped, g / dt)

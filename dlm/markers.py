@@ -37,8 +37,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .coupling import gmres
-from .fluid import operators as ops
+from .coupling import Responses, gmres
 from .geometry import sphere_inertia_per_density, sphere_volume
 
 
@@ -199,13 +198,11 @@ class MarkerCoupling:
         self.markers = Markers(grid, np.concatenate(shells))
         self.r = self.markers.offsets                      # marker offsets from the centres
         self.N, self.M = len(shells), len(self.part)
-        self.grid, self.helmholtz, self.poisson = grid, helmholtz, poisson
+        self.grid = grid
         self.iterations, self.tolerance = int(iterations), float(tolerance)
         self.memory = np.zeros((self.M, 3))
         self._force = grid.zeros_velocity()
-        self._div = grid.zeros()
-        self._fields = [grid.zeros_velocity() for _ in range(self.iterations)]
-        self._phis = [grid.zeros() for _ in range(self.iterations)]
+        self.responses = Responses(grid, helmholtz, poisson, self.iterations)
         self.last_iterations, self.last_reduction = 0, 1.0
 
     def place(self, X):
@@ -266,25 +263,16 @@ class MarkerCoupling:
         g = np.zeros((self.M, 3))
         self.last_iterations, self.last_reduction = 0, 0.0
         if np.any(r0):
-            walls = np.array(self.grid.walls)
-
             def product(v, k):                               # (I P H S - J x_lin) v
-                f, ph = self._fields[k], self._phis[k]
                 v = v.reshape(self.M, 3)
-                self.markers.spread(v, f)
-                for c in range(3):
-                    self.helmholtz[c].solve(f[c], nu * dt, out=f[c])
-                ops.divergence(f, walls, self.grid.h, self._div)
-                ph[...] = self.poisson.solve_destroying(self._div)
-                ops.subtract_gradient(f, ph, walls, self.grid.h, 1.0)
+                self.markers.spread(v, self.responses.fields[k])
+                f = self.responses.solve(k, nu, dt)
                 return (self.markers.interpolate(f) - self._rigid(response(v))).reshape(-1)
 
             g, y, self.last_iterations, self.last_reduction = gmres(product, r0, self.iterations,
                                                                     self.tolerance)
             g = g.reshape(self.M, 3)
-            for yk, f, ph in zip(y, self._fields, self._phis):
-                u += yk * f
-                p += (rho / dt * yk) * ph
+            self.responses.add(u, p, y, rho, dt)
         self.memory += g / dt
         x = x0 + response(g)
         impulse = -rho * h3 * dt * self._sums(self.memory)[:, :3]
