@@ -156,8 +156,9 @@ def gmres(product, b, k_max, tol):
 
 class Responses:
     """The fluid's responses P H f to a forcing f, one slot per GMRES iteration (coupling.py and
-    markers.py): the caller spreads the forcing into ``fields[k]``, solve(k) turns it in place into
-    P H f (3 Helmholtz solves and 1 Poisson solve) and keeps the projection potential in
+    markers.py): the caller spreads the forcing into ``fields[k]``, solve(k, nu, dt) turns it in
+    place into P H f (3 Helmholtz solves with nu the viscous step's implicit share, timescheme.py,
+    and 1 Poisson solve) and keeps the projection potential in
     ``phis[k]``; add() puts sum_k y_k P H f_k into u and rho / dt sum_k y_k phi_k into p."""
 
     def __init__(self, grid, helmholtz, poisson, slots):

@@ -6,8 +6,9 @@ Step n -> n+1 (dt adaptive from a CFL number):
      multipliers of the last constraint step as a body force (constraint.py, "memory"; carried
      with the particle and, for prescribed motion, extrapolated in time: docs/scheme.md) and, with
      the incremental pressure correction (dlm.time_scheme, timescheme.py), - dt grad p^n / rho_L
-  2. viscous step, implicit (backward Euler), one fast direct Helmholtz solve per component
-     (eq. 27's viscous part, alpha + beta = 1, gamma = 0)
+  2. viscous step, implicit, one fast direct Helmholtz solve per component (eq. 27's viscous
+     part, alpha + beta = 1, gamma = 0): backward Euler, or Crank-Nicolson (dlm.viscous_scheme,
+     timescheme.py)
   3. pressure projection, one fast direct Poisson solve: div u = 0 to round-off (eq. 27);
      p^{n+1} = p^n + rho phi / dt (incremental, the default) or rho phi / dt (thesis)
   4. particle predictor with K collision sub-steps (eq. 29): U^{n+1/2}, X^{n+1/2}
@@ -52,7 +53,7 @@ from .fluid.fastsolve import HelmholtzSolver, PoissonSolver
 from .fluid.grid import Grid
 from .geometry import indicator_field, sphere_volume
 from .parts import Contact, Domain, TimeStepController
-from .timescheme import make_scheme
+from .timescheme import make_scheme, make_viscous
 
 SUBSTEPS = ("advection", "viscous", "projection", "predictor", "coupling", "constraint", "positions")
 
@@ -99,6 +100,7 @@ class Simulation:
         self.helmholtz = [HelmholtzSolver(g, c, self.workers) for c in range(3)]
         self.poisson = PoissonSolver(g, self.workers)
         self.scheme = make_scheme(case["dlm"]["time_scheme"])
+        self.viscous = make_viscous(case["dlm"]["viscous_scheme"])
         # fluid state and work arrays
         self.u = g.zeros_velocity()
         self.p = g.zeros()
@@ -106,7 +108,8 @@ class Simulation:
         self.N_old = g.zeros_velocity()
         self.have_old = False
         self.dt_old = 0.0
-        self._u_next = g.zeros_velocity()          # the advection writes here; swapped with u
+        self._u_next = g.zeros_velocity()          # the advection writes here; swapped with u,
+        #                                            so it holds u^n until the next advection
         self.div = g.zeros()
         # particles
         X = particle_positions(case)
@@ -214,18 +217,15 @@ class Simulation:
         self.have_old, self.dt_old = True, dt
 
     def _viscous(self, dt):
-        """2. implicit viscous step."""
-        u, f = self.u, self.forcing
-        nu = f.viscosity / self.rho_l
-        for c in range(3):
-            self.helmholtz[c].solve(u[c], nu * dt, out=u[c])
+        """2. implicit viscous step (dlm.viscous_scheme, timescheme.py); u^n is in _u_next."""
+        self.viscous.solve(self.helmholtz, self.u, self._u_next, self.forcing.viscosity / self.rho_l, dt)
 
     def _project(self, dt, measure_div):
         """3. projection (dlm.time_scheme, timescheme.py): L phi = div u*, u -= grad phi, p updated
         (phi left in the solver's own array)."""
         g, u = self.grid, self.u
         self.fluid_umax = self.scheme.project(u, self.p, self.div, self.poisson, self.walls, g.h,
-                                              dt, self.rho_l, self.forcing.viscosity)
+                                              dt, self.rho_l, self.viscous.share * self.forcing.viscosity)
         if measure_div:
             ops.divergence(u, self.walls, g.h, self.div)
             self.last_max_div = float(ops.max_abs(self.div))
@@ -248,7 +248,8 @@ class Simulation:
         """5. implicit coupling (dlm.coupling_iterations; coupling.py)."""
         if self.coupling is not None:
             self.coupling.correct(self.u, self.p, half.X, half.U, half.W, half.rho_p, self.rho_l,
-                                  self.free, self.U_set, dt, self.forcing.viscosity / self.rho_l)
+                                  self.free, self.U_set, dt,
+                                  self.viscous.share * self.forcing.viscosity / self.rho_l)
 
     def _constrain(self, dt, half):
         """6. rigid-body constraint at X^{n+1/2} (eq. 30): U^{n+1}, W^{n+1}, u inside the particles."""

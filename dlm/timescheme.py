@@ -1,4 +1,5 @@
-"""Pressure-projection schemes of the time step (case key ``dlm.time_scheme``), registered by name.
+"""The time step's schemes, registered by name: the pressure projection (case key
+``dlm.time_scheme``) and the viscous step (``dlm.viscous_scheme``).
 
 Both solve one Poisson problem per step, L phi = div u**, and set u = u** - grad phi.  They differ
 in what the momentum predictor knows of the pressure (Guermond, Minev & Shen 2006, review of
@@ -14,27 +15,47 @@ projection methods):
   rotational   incremental in rotational form (Timmermans et al. 1996):
                p^{n+1} = p^n + rho phi / dt - mu div u**, which removes the artificial Neumann
                condition the incremental form puts on the pressure.
+
+The viscous step solves (I - theta nu dt L) u^{n+1} = rhs with one fast Helmholtz solve per
+component (theta: the implicit share, ``share`` below):
+
+  backward_euler  theta = 1, rhs = u* (first order).
+  crank_nicolson  theta = 1/2, rhs = u* + (nu dt / 2) L u^n (second order with the AB2 advection).
+                  Since (I - c L)^{-1} (I + c L) = 2 (I - c L)^{-1} - I, the step is
+                  u^{n+1} = (I - c L)^{-1} (u* + u^n) - u^n: the same one solve per component,
+                  no stencil, and L is exactly the solver's own (walls included).
+A coupling's response to a forcing goes through the same implicit part, so it is solved with
+theta nu; the rotational pressure correction carries - theta mu div u**.
 """
 from __future__ import annotations
 
 from .fluid import operators as ops
 
 SCHEMES = {}
+VISCOUS = {}
 
 
-def register(name):
+def register(name, registry=SCHEMES):
     def deco(cls):
         cls.name = name
-        SCHEMES[name] = cls
+        registry[name] = cls
         return cls
     return deco
 
 
-def make_scheme(name):
+def _make(registry, key, name):
     try:
-        return SCHEMES[name]()
+        return registry[name]()
     except KeyError:
-        raise ValueError(f"key 'dlm.time_scheme' = {name!r}: expected one of {', '.join(SCHEMES)}") from None
+        raise ValueError(f"key 'dlm.{key}' = {name!r}: expected one of {', '.join(registry)}") from None
+
+
+def make_scheme(name):
+    return _make(SCHEMES, "time_scheme", name)
+
+
+def make_viscous(name):
+    return _make(VISCOUS, "viscous_scheme", name)
 
 
 @register("thesis")
@@ -70,3 +91,25 @@ class Incremental(NonIncremental):
 @register("rotational")
 class Rotational(Incremental):
     rotational = True
+
+
+@register("backward_euler", VISCOUS)
+class BackwardEuler:
+    share = 1.0
+
+    def solve(self, helmholtz, u, u_old, nu, dt):
+        """u <- (I - nu dt L)^{-1} u in place (u_old unused)."""
+        for c in range(3):
+            helmholtz[c].solve(u[c], nu * dt, out=u[c])
+
+
+@register("crank_nicolson", VISCOUS)
+class CrankNicolson:
+    share = 0.5
+
+    def solve(self, helmholtz, u, u_old, nu, dt):
+        """u <- (I - c L)^{-1} (u + u_old) - u_old with c = nu dt / 2 (module docstring)."""
+        u += u_old
+        for c in range(3):
+            helmholtz[c].solve(u[c], 0.5 * nu * dt, out=u[c])
+        u -= u_old

@@ -125,6 +125,9 @@ SCHEMA = {
         "time_scheme": F("str", default="incremental", choices=("thesis", "incremental", "rotational"),
                          doc="pressure projection: thesis (non-incremental), incremental or "
                              "rotational pressure correction (dlm/timescheme.py, docs/scheme.md)"),
+        "viscous_scheme": F("str", default="backward_euler", choices=("backward_euler", "crank_nicolson"),
+                            doc="viscous step: backward Euler or Crank-Nicolson (dlm/timescheme.py, "
+                                "docs/scheme.md section 7)"),
         "footprint": F("str", default="radius", choices=("radius", "volume", "markers"),
                        doc="sharp footprint: the points within R + offset (radius), or as many points "
                            "as that sphere holds cells, nearest first (volume); or surface markers "

@@ -5,10 +5,12 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "bench"))
 
-from accuracy_probe import array_K, wall_flux  # noqa: E402
+from accuracy_probe import array_K, make_case, wall_flux  # noqa: E402
+from dlm.simulation import Simulation  # noqa: E402
 
 
 def test_incremental_projection_steady_state_does_not_depend_on_dt():
@@ -48,7 +50,6 @@ def test_resume_with_extrapolated_multipliers_is_bit_identical(tmp_path):
     written mid-way (moving sphere, extrapolation active) continues bit for bit."""
     from accuracy_probe import make_case
     from dlm.io.checkpoint import load_checkpoint, save_checkpoint
-    from dlm.simulation import Simulation
 
     case = make_case(domain__size_cm=[1.0, 1.0, 1.0], domain__boundaries=["wall", "periodic", "periodic"],
                      forcing__mean_pressure_gradient_dyn_cm3=[0, 0, -1.0], forcing__gravity_cm_s2=[0, 0, 0],
@@ -99,3 +100,31 @@ def test_volume_footprint_holds_the_sphere_volume_wherever_it_sits():
             G = np.meshgrid(*pts, indexing="ij")
             d = np.sqrt(sum((G[a] - X[p, a]) ** 2 for a in range(3)))
             assert (d < Rc[p, c]).sum() == want, (p, c)
+
+
+@pytest.mark.parametrize("scheme, order", [("backward_euler", 1.0), ("crank_nicolson", 2.0)])
+def test_viscous_scheme_has_its_order_on_a_decaying_shear_wave(scheme, order):
+    """u_x = sin(pi z / L) between no-slip walls at z = 0, L (periodic in x, y): a parallel flow,
+    so the advection vanishes and the viscous step alone acts.  Truth: the exact decay of the
+    spatially discrete problem, exp(nu lambda_h t), lambda_h = -4 sin^2(pi / (2 N)) / h^2 (the
+    mode is an eigenvector of the MAC Laplacian with the no-slip ghosts).  Observed order over
+    dt, dt/2, dt/4 (nu dt/h^2 = 1 ... 0.25) within 0.1 of the scheme's formal order."""
+    N, nu, t_end = 16, 0.25, 0.128
+    h = 1.0 / N
+    z = (np.arange(N) + 0.5) * h
+    lam = -4 * np.sin(np.pi / (2 * N)) ** 2 / h ** 2
+    errs = []
+    for dt in (1.6e-2, 8e-3, 4e-3):
+        sim = Simulation(make_case([f"dlm.viscous_scheme={scheme}"], domain__size_cm=[1.0, 1.0, 1.0],
+                                   domain__boundaries=["periodic", "periodic", "wall"],
+                                   forcing__mean_pressure_gradient_dyn_cm3=[0, 0, 0],
+                                   forcing__gravity_cm_s2=[0, 0, 0],
+                                   fluid__viscosity_P=nu, dlm__h_cm=h, dlm__dt_max_s=dt, dlm__cfl=100.0),
+                         threads=1)
+        sim.u[0] = np.sin(np.pi * z)[None, None, :]
+        for _ in range(int(round(t_end / dt))):
+            sim.step(dt)
+        exact = np.exp(nu * lam * t_end) * np.sin(np.pi * z)
+        errs.append(np.abs(sim.u[0] - exact[None, None, :]).max())
+    observed = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
+    assert np.all(np.abs(observed - order) < 0.1), (errs, observed)
