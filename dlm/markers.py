@@ -29,6 +29,16 @@ marker as the memory Lam (cm/s^2) and spread as a body force before the next vis
 markers move with their sphere, so the memory is in the body frame exactly.  The fluid gains
 rho h^3 sum g (the kernel sums to one; the viscous step and the projection keep the mean), the
 spheres lose it: momentum is conserved to round-off.
+
+Through the excess mass, a sphere near neutral buoyancy answers a forcing strongly (rho h^3 / m_e
+per marker; at case E's rho_p / rho_f = 1.01 the rigid part of the operator is about 60 times the
+fluid's), six outlying eigenvalues per sphere that GMRES would need six iterations each to find.
+A right preconditioner takes them out exactly: M = c I + R D R^T, the rigid part as it is and the
+fluid's part as a scalar c, inverted per sphere by the Woodbury identity (a 6 x 6 solve).  c is
+1/8 for the first Krylov vector (one marker alone) and then the Rayleigh quotient of the fluid part
+measured on it, so the preconditioner changes once within a solve: flexible GMRES (Saad 1993),
+whose solution is sum y_k M_k^-1 v_k.  Nothing carries over between steps (a resume stays bit for
+bit).  Measured on E: docs/scheme.md, section 6.
 """
 from __future__ import annotations
 
@@ -39,6 +49,12 @@ from numba import njit, prange
 
 from .coupling import Responses, gmres
 from .geometry import sphere_inertia_per_density, sphere_volume
+
+
+# The fluid part I P H S of the coupling's operator, seen by one marker alone with H = P = I:
+# (sum_i phi_i^2)^3 = 1/8 (Roma's condition sum phi^2 = 1/2).  The preconditioner's first scale;
+# from the second Krylov vector on, the Rayleigh quotient measured on the first.
+FLUID_SCALE = 0.125
 
 
 @njit(cache=True, inline="always")
@@ -204,6 +220,12 @@ class MarkerCoupling:
         self._force = grid.zeros_velocity()
         self.responses = Responses(grid, helmholtz, poisson, self.iterations)
         self.last_iterations, self.last_reduction = 0, 1.0
+        # R^T R per sphere (6 x 6), from the rigid motions of the 6 unit vectors
+        self._gram = np.zeros((self.N, 6, 6))
+        for j in range(6):
+            e = np.zeros((self.N, 6))
+            e[:, j] = 1.0
+            self._gram[:, :, j] = self._sums(self._rigid(e))
 
     def place(self, X):
         """Kernel weights for the markers about the centres X (N, 3)."""
@@ -243,6 +265,17 @@ class MarkerCoupling:
         """U + W x r at the markers for the spheres' 6-vectors x (N, 6)."""
         return x[self.part, :3] + np.cross(x[self.part, 3:], self.r)
 
+    def _precondition(self, z, mass, free, c):
+        """M^-1 z with M = c I + R D R^T: the operator's rigid part exactly (R: rigid velocities at
+        the markers, R^T: the sums, D: the spheres' response per unit forcing) and the fluid's part
+        as c I, inverted per sphere by the Woodbury identity M^-1 = (I - R (c D^-1 + R^T R)^-1 R^T) / c."""
+        z = z.reshape(self.M, 3)
+        x = np.zeros((self.N, 6))
+        if np.any(free):
+            A = self._gram[free] + (c / mass[free])[:, :, None] * np.eye(6)
+            x[free] = np.linalg.solve(A, self._sums(z)[free][:, :, None])[:, :, 0]
+        return (z - self._rigid(x)) / c
+
     def couple(self, u, p, X, U_pred, W_pred, m_e, I_e, free, U_set, rho, nu, dt):
         """The coupling at the centres X: adds P H S g to u and rho phi_g / dt to p, g / dt to the
         memory.  Returns (U, W, impulse): the spheres' velocities and the impulse the fluid gave
@@ -263,15 +296,21 @@ class MarkerCoupling:
         g = np.zeros((self.M, 3))
         self.last_iterations, self.last_reduction = 0, 0.0
         if np.any(r0):
-            def product(v, k):                               # (I P H S - J x_lin) v
-                v = v.reshape(self.M, 3)
+            basis, scale = [], [FLUID_SCALE]
+
+            def product(z, k):                               # (I P H S - J x_lin) M_k^-1 z
+                v = self._precondition(z, mass, free, scale[0])
+                basis.append(v)
                 self.markers.spread(v, self.responses.fields[k])
                 f = self.responses.solve(k, nu, dt)
-                return (self.markers.interpolate(f) - self._rigid(response(v))).reshape(-1)
+                w = self.markers.interpolate(f)
+                if k == 0:                                   # the fluid part's Rayleigh quotient
+                    scale[0] = max(float(np.vdot(v, w) / np.vdot(v, v)), 1e-12)
+                return (w - self._rigid(response(v))).reshape(-1)
 
-            g, y, self.last_iterations, self.last_reduction = gmres(product, r0, self.iterations,
+            _, y, self.last_iterations, self.last_reduction = gmres(product, r0, self.iterations,
                                                                     self.tolerance)
-            g = g.reshape(self.M, 3)
+            g = sum(yk * v for yk, v in zip(y, basis))        # flexible GMRES: x = sum y_k M_k^-1 v_k
             self.responses.add(u, p, y, rho, dt)
         self.memory += g / dt
         x = x0 + response(g)

@@ -162,3 +162,35 @@ def test_marker_footprint_resumes_bit_identically(tmp_path):
         a.step(2e-3)
         b.step(2e-3)
     assert np.array_equal(a.u, b.u) and np.array_equal(a.X, b.X) and np.array_equal(a.U, b.U)
+
+
+def test_marker_preconditioner_inverts_its_matrix():
+    """The Woodbury form of _precondition is the inverse of M = c I + R D R^T (R: rigid velocities
+    at the markers, D: the spheres' response per unit forcing; a held sphere has D = 0): M^-1 M z = z
+    to round-off for a random z, two free spheres and a held one."""
+    from dlm.markers import MarkerCoupling
+
+    g = periodic_grid(n=(16, 16, 16), h=1.0 / 16)
+    mc = MarkerCoupling(g, [0.2, 0.15, 0.2], 0.367, None, None, 2)
+    mc.place(np.array([[0.3, 0.3, 0.3], [0.7, 0.6, 0.5], [0.4, 0.7, 0.7]]))
+    free = np.array([True, True, False])
+    mass = np.zeros((3, 6))
+    mass[free] = np.array([[0.4] * 3 + [30.0] * 3, [2.0] * 3 + [90.0] * 3])
+    z = np.random.default_rng(5).standard_normal((mc.M, 3))
+    c = 0.07
+    Mz = c * z + mc._rigid(mass * mc._sums(z))
+    assert np.abs(mc._precondition(Mz, mass, free, c) - z).max() < 1e-10 * np.abs(z).max()
+
+
+def test_marker_coupling_converges_in_two_iterations_at_density_ratio_one():
+    """A free sphere of rho_p / rho_f = 1.01 (case E's ratio) settling from rest (accuracy_probe's
+    settle, N = 16, t = 0.05 s, dt 2e-3): its response through the excess mass alone dwarfs the
+    fluid's, which the preconditioner takes out exactly.  With 2 GMRES iterations U_z is within
+    0.5 % of the converged coupling (16 iterations, residual 1e-10).  Measured: +0.28 % (without the
+    preconditioner +1.84 %; 4 iterations +0.05 %, without +0.49 %)."""
+    from accuracy_probe import settle_run
+
+    opts = ["dlm.footprint=markers", "dlm.coupling_tolerance=1e-10", "particles.density_g_cm3=1.01"]
+    v2 = settle_run(2e-3, 0.05, N=16, extra=opts + ["dlm.coupling_iterations=2"])[0]
+    v16 = settle_run(2e-3, 0.05, N=16, extra=opts + ["dlm.coupling_iterations=16"])[0]
+    assert v16 < -0.005 and abs(v2 / v16 - 1) < 5e-3, (v2, v16)
