@@ -1,5 +1,5 @@
-"""Regularised footprint: Lagrangian surface markers and a smoothed delta kernel (an experiment;
-docs/scheme.md, section 6; bench/marker_probe.py drives it, Simulation does not use it yet).
+"""Regularised footprint: Lagrangian surface markers and a smoothed delta kernel (an option,
+``dlm.footprint: markers``; docs/scheme.md, section 6; bench/marker_probe.py probes it).
 
 A sphere carries M markers on a shell of radius R - r_d h (the retraction r_d), spread evenly
 (Fibonacci lattice) with M from Uhlmann (2005, J. Comput. Phys. 209:448), so that their spacing
