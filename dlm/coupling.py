@@ -129,20 +129,30 @@ def add_scaled(a, b, s):
             A[i, j] += s * B[i, j]
 
 
+@njit(cache=True)
+def dot(a, b):
+    """a . b of two flat float arrays, serial: BLAS would wake its threads for the GMRES vectors
+    (tens of thousands of entries) and, beside Numba's, spend milliseconds doing so."""
+    s = 0.0
+    for i in range(a.size):
+        s += a[i] * b[i]
+    return s
+
+
 def gmres(product, b, k_max, tol):
     """GMRES (Saad & Schultz 1986) from x = 0 on A x = b, A given by ``product(v, k)`` = A v for the
     k-th Krylov vector v (k lets the caller keep what it computed on the way, e.g. the fluid's
     response).  At most k_max products; stops once the residual has fallen by tol.  Returns
     (x, y, iterations, reduction): x = sum_k y_k v_k, and the residual's fall |b - A x| / |b|."""
-    beta = float(np.linalg.norm(b))
+    beta = math.sqrt(dot(b, b))
     V = [b / beta]
     Hm = np.zeros((k_max + 1, k_max))
     for k in range(k_max):
         w = product(V[k], k)
         for i in range(k + 1):                             # modified Gram-Schmidt
-            Hm[i, k] = float(w @ V[i])
+            Hm[i, k] = dot(w, V[i])
             w = w - Hm[i, k] * V[i]
-        Hm[k + 1, k] = float(np.linalg.norm(w))
+        Hm[k + 1, k] = math.sqrt(dot(w, w))
         e1 = np.zeros(k + 2)
         e1[0] = beta
         y, *_ = np.linalg.lstsq(Hm[:k + 2, :k + 1], e1, rcond=None)

@@ -47,7 +47,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .coupling import Responses, gmres
+from .coupling import Responses, dot, gmres
 from .geometry import sphere_inertia_per_density, sphere_volume
 
 
@@ -116,17 +116,24 @@ def kernel_weights(X, h, n, walls, idx, w):
             b0 = int(math.floor(s0 + 0.5)) - 1
             b1 = int(math.floor(s1 + 0.5)) - 1
             b2 = int(math.floor(s2 + 0.5)) - 1
+            # the three points and signed weights along each axis, then their products
+            pk, wk = np.empty(3, np.int64), np.empty(3)
+            pj, wj = np.empty(3, np.int64), np.empty(3)
+            for d in range(3):
+                k, sk, kk = _fold(b2 + d, n[2], walls[2], c == 2)
+                pk[d], wk[d] = k, (sk * roma(s2 - (b2 + d)) if kk else 0.0)
+                j, sj, kj = _fold(b1 + d, n[1], walls[1], c == 1)
+                pj[d], wj[d] = j, (sj * roma(s1 - (b1 + d)) if kj else 0.0)
             e = 0
             for di in range(3):
                 i, si, ki = _fold(b0 + di, n[0], walls[0], c == 0)
                 wi = si * roma(s0 - (b0 + di)) if ki else 0.0
                 for dj in range(3):
-                    j, sj, kj = _fold(b1 + dj, n[1], walls[1], c == 1)
-                    wj = wi * (sj * roma(s1 - (b1 + dj)) if kj else 0.0)
+                    row = (c * n[0] + i) * n[1] + pj[dj]
+                    wij = wi * wj[dj]
                     for dk in range(3):
-                        k, sk, kk = _fold(b2 + dk, n[2], walls[2], c == 2)
-                        idx[l, c, e] = ((c * n[0] + i) * n[1] + j) * n[2] + k
-                        w[l, c, e] = wj * (sk * roma(s2 - (b2 + dk)) if kk else 0.0)
+                        idx[l, c, e] = row * n[2] + pk[dk]
+                        w[l, c, e] = wij * wk[dk]
                         e += 1
 
 
@@ -305,7 +312,8 @@ class MarkerCoupling:
                 f = self.responses.solve(k, nu, dt)
                 w = self.markers.interpolate(f)
                 if k == 0:                                   # the fluid part's Rayleigh quotient
-                    scale[0] = max(float(np.vdot(v, w) / np.vdot(v, v)), 1e-12)
+                    vf = v.reshape(-1)
+                    scale[0] = max(dot(vf, w.reshape(-1)) / dot(vf, vf), 1e-12)
                 return (w - self._rigid(response(v))).reshape(-1)
 
             _, y, self.last_iterations, self.last_reduction = gmres(product, r0, self.iterations,
