@@ -128,3 +128,32 @@ def test_viscous_scheme_has_its_order_on_a_decaying_shear_wave(scheme, order):
         errs.append(np.abs(sim.u[0] - exact[None, None, :]).max())
     observed = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
     assert np.all(np.abs(observed - order) < 0.1), (errs, observed)
+
+
+def near_wall_sphere_speed(dt, extra):
+    """One free sphere of case E (R 0.1, rho_p 1.01, mu 5 P, G 100, h 0.025) 0.04 cm from a wall
+    (E's bottom gap), markers, no contact force: U_z at t = 0.3 s (steady within 0.1 %)."""
+    kw = dict(domain__size_cm=[0.6, 0.6, 0.6], domain__boundaries=["wall", "periodic", "periodic"],
+              fluid__viscosity_P=5.0, forcing__gravity_cm_s2=[0, 0, 0.0],
+              forcing__mean_pressure_gradient_dyn_cm3=[0, 0, 100.0],
+              particles__radius_cm=0.1, particles__density_g_cm3=1.01,
+              particles__arrangement={"type": "list", "positions_cm": [[0.14, 0.3, 0.3]]},
+              dlm__h_cm=0.025, dlm__dt_max_s=dt, dlm__cfl=100.0)
+    sim = Simulation(make_case(["dlm.footprint=markers", "dlm.coupling_iterations=4",
+                                "dlm.collision.model=none"] + extra, **kw), threads=1)
+    for _ in range(int(round(0.3 / dt))):
+        sim.step(dt)
+    return float(sim.U[0, 2])
+
+
+def test_rotational_correction_removes_the_time_error_of_a_sphere_near_a_wall():
+    """Stokes flow (Re 0.01): a sphere sliding along a wall feels no wall-normal force, so its
+    steady speed must not depend on dt.  The incremental correction's artificial Neumann
+    condition on the pressure (Guermond, Minev & Shen 2006) lets it drift off the wall at a
+    dt-dependent rate.  Measured here (4 iterations), U_z from dt 2e-3 to 1e-3: incremental
+    -0.5472 -> -0.5428 (0.81 %), rotational -0.5418 -> -0.5412 (0.10 %; converged coupling: 0.81 and
+    0.065 %).  Required: <= 0.2 % with the rotational form, and at least 3x less than incremental."""
+    rot = [near_wall_sphere_speed(dt, ["dlm.time_scheme=rotational"]) for dt in (2e-3, 1e-3)]
+    inc = [near_wall_sphere_speed(dt, ["dlm.time_scheme=incremental"]) for dt in (2e-3, 1e-3)]
+    d_rot, d_inc = abs(rot[1] / rot[0] - 1), abs(inc[1] / inc[0] - 1)
+    assert rot[0] < -0.5 and d_rot <= 2e-3 and d_rot * 3 <= d_inc, (rot, inc)
