@@ -56,7 +56,7 @@ def marker_K(c, N, dt, centre=(0.5, 0.5, 0.5), V=0.0, retraction=0.367, iteratio
     h = 1.0 / N
     sim = periodic_box(N, dt, forcing__mean_pressure_gradient_dyn_cm3=[0, 0, -1.0],
                        forcing__gravity_cm_s2=[0, 0, 0])
-    nu = sim.viscous.share * sim.forcing.viscosity / sim.rho_l      # the implicit share
+    nu = sim.implicit_nu
     mc = MarkerCoupling(sim.grid, [a], retraction, sim.helmholtz, sim.poisson, iterations, tolerance)
     sim.u[2] += V
     U_set = np.array([[0.0, 0.0, V]])
@@ -83,7 +83,7 @@ def marker_settle(dt, t_end, N=32, retraction=0.367, iterations=12, tolerance=1e
     that of the total momentum (fluid + excess) against the gravity impulse m_e g t, relative."""
     rho_p, R, grav = 2.0, 0.15, np.array([0.0, 0.0, -100.0])
     sim = periodic_box(N, dt, fluid__viscosity_P=0.1, forcing__gravity_cm_s2=list(grav))
-    nu = sim.viscous.share * sim.forcing.viscosity / sim.rho_l      # the implicit share
+    nu = sim.implicit_nu
     mc = MarkerCoupling(sim.grid, [R], retraction, sim.helmholtz, sim.poisson, iterations, tolerance)
     V = 4.0 / 3.0 * np.pi * R ** 3
     m_e, I_e = np.array([(rho_p - sim.rho_l) * V]), np.array([(rho_p - sim.rho_l) * 0.4 * V * R * R])

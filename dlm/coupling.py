@@ -29,6 +29,7 @@ from numba import njit, prange
 from .constraint import _point_ok, _row
 from .fluid import operators as ops
 from .geometry import index_range, smoothed_indicator
+from .timescheme import implicit_solve
 
 
 @njit(cache=True, parallel=True)
@@ -180,8 +181,7 @@ class Responses:
 
     def solve(self, k, nu, dt):
         f, phi = self.fields[k], self.phis[k]
-        for c in range(3):
-            self.helmholtz[c].solve(f[c], nu * dt, out=f[c])
+        implicit_solve(self.helmholtz, f, nu * dt)
         ops.divergence(f, self.walls, self.grid.h, self._div)
         phi[...] = self.poisson.solve_destroying(self._div)
         ops.subtract_gradient(f, phi, self.walls, self.grid.h, 1.0)

@@ -101,6 +101,19 @@ def _fold(i, n, wall, normal):
     return i, 1.0, True
 
 
+@njit(cache=True, inline="always")
+def _axis_support(b, s, n, wall, normal):
+    """The three stored indices b, b+1, b+2 along one axis (folded) and their signed kernel
+    weights for a marker at s (in cells)."""
+    p0, g0, k0 = _fold(b, n, wall, normal)
+    p1, g1, k1 = _fold(b + 1, n, wall, normal)
+    p2, g2, k2 = _fold(b + 2, n, wall, normal)
+    return (p0, p1, p2,
+            g0 * roma(s - b) if k0 else 0.0,
+            g1 * roma(s - (b + 1)) if k1 else 0.0,
+            g2 * roma(s - (b + 2)) if k2 else 0.0)
+
+
 @njit(cache=True, parallel=True)
 def kernel_weights(X, h, n, walls, idx, w):
     """For each marker l at X[l] and component c: the 27 grid points of its support, as flat
@@ -116,21 +129,16 @@ def kernel_weights(X, h, n, walls, idx, w):
             b0 = int(math.floor(s0 + 0.5)) - 1
             b1 = int(math.floor(s1 + 0.5)) - 1
             b2 = int(math.floor(s2 + 0.5)) - 1
-            # the three points and signed weights along each axis, then their products
-            pk, wk = np.empty(3, np.int64), np.empty(3)
-            pj, wj = np.empty(3, np.int64), np.empty(3)
-            for d in range(3):
-                k, sk, kk = _fold(b2 + d, n[2], walls[2], c == 2)
-                pk[d], wk[d] = k, (sk * roma(s2 - (b2 + d)) if kk else 0.0)
-                j, sj, kj = _fold(b1 + d, n[1], walls[1], c == 1)
-                pj[d], wj[d] = j, (sj * roma(s1 - (b1 + d)) if kj else 0.0)
+            i0, i1, i2, wi0, wi1, wi2 = _axis_support(b0, s0, n[0], walls[0], c == 0)
+            j0, j1, j2, wj0, wj1, wj2 = _axis_support(b1, s1, n[1], walls[1], c == 1)
+            k0, k1, k2, wk0, wk1, wk2 = _axis_support(b2, s2, n[2], walls[2], c == 2)
+            pi, pj, pk = (i0, i1, i2), (j0, j1, j2), (k0, k1, k2)
+            wi, wj, wk = (wi0, wi1, wi2), (wj0, wj1, wj2), (wk0, wk1, wk2)
             e = 0
             for di in range(3):
-                i, si, ki = _fold(b0 + di, n[0], walls[0], c == 0)
-                wi = si * roma(s0 - (b0 + di)) if ki else 0.0
                 for dj in range(3):
-                    row = (c * n[0] + i) * n[1] + pj[dj]
-                    wij = wi * wj[dj]
+                    row = (c * n[0] + pi[di]) * n[1] + pj[dj]
+                    wij = wi[di] * wj[dj]
                     for dk in range(3):
                         idx[l, c, e] = row * n[2] + pk[dk]
                         w[l, c, e] = wij * wk[dk]

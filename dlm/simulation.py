@@ -216,6 +216,12 @@ class Simulation:
         self.N_adv, self.N_old = self.N_old, self.N_adv
         self.have_old, self.dt_old = True, dt
 
+    @property
+    def implicit_nu(self):
+        """The viscous step's implicit share of the kinematic viscosity, which a coupling's
+        response goes through (timescheme.py)."""
+        return self.viscous.share * self.forcing.viscosity / self.rho_l
+
     def _viscous(self, dt):
         """2. implicit viscous step (dlm.viscous_scheme, timescheme.py); u^n is in _u_next."""
         self.viscous.solve(self.helmholtz, self.u, self._u_next, self.forcing.viscosity / self.rho_l, dt)
@@ -248,8 +254,7 @@ class Simulation:
         """5. implicit coupling (dlm.coupling_iterations; coupling.py)."""
         if self.coupling is not None:
             self.coupling.correct(self.u, self.p, half.X, half.U, half.W, half.rho_p, self.rho_l,
-                                  self.free, self.U_set, dt,
-                                  self.viscous.share * self.forcing.viscosity / self.rho_l)
+                                  self.free, self.U_set, dt, self.implicit_nu)
 
     def _constrain(self, dt, half):
         """6. rigid-body constraint at X^{n+1/2} (eq. 30): U^{n+1}, W^{n+1}, u inside the particles."""

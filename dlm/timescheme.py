@@ -93,14 +93,19 @@ class Rotational(Incremental):
     rotational = True
 
 
+def implicit_solve(helmholtz, u, c):
+    """u <- (I - c L)^{-1} u in place, component by component."""
+    for comp in range(3):
+        helmholtz[comp].solve(u[comp], c, out=u[comp])
+
+
 @register("backward_euler", VISCOUS)
 class BackwardEuler:
     share = 1.0
 
     def solve(self, helmholtz, u, u_old, nu, dt):
-        """u <- (I - nu dt L)^{-1} u in place (u_old unused)."""
-        for c in range(3):
-            helmholtz[c].solve(u[c], nu * dt, out=u[c])
+        """u <- (I - nu dt L)^{-1} u (u_old unused)."""
+        implicit_solve(helmholtz, u, nu * dt)
 
 
 @register("crank_nicolson", VISCOUS)
@@ -110,6 +115,5 @@ class CrankNicolson:
     def solve(self, helmholtz, u, u_old, nu, dt):
         """u <- (I - c L)^{-1} (u + u_old) - u_old with c = nu dt / 2 (module docstring)."""
         u += u_old
-        for c in range(3):
-            helmholtz[c].solve(u[c], 0.5 * nu * dt, out=u[c])
+        implicit_solve(helmholtz, u, 0.5 * nu * dt)
         u -= u_old

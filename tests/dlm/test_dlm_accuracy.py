@@ -48,7 +48,6 @@ def test_moving_array_feels_the_fixed_array_drag():
 def test_resume_with_extrapolated_multipliers_is_bit_identical(tmp_path):
     """The increment of the multipliers is part of the state: a run restored from a checkpoint
     written mid-way (moving sphere, extrapolation active) continues bit for bit."""
-    from accuracy_probe import make_case
     from dlm.io.checkpoint import load_checkpoint, save_checkpoint
 
     case = make_case(domain__size_cm=[1.0, 1.0, 1.0], domain__boundaries=["wall", "periodic", "periodic"],
