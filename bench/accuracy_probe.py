@@ -174,19 +174,50 @@ def cmd_position(args):
                   f"{ZICK_HOMSY[c]}), spread (max-min)/mean {100 * np.ptp(Ks) / Ks.mean():.2f} %")
 
 
-def settle_run(dt, t_end, N=32, extra=(), threads=1):
-    """A free sphere (rho_p 2, R = 0.15 in a unit periodic box, mu 0.1, gravity 100 along -z) from rest:
-    its velocity at t_end."""
-    kw = dict(domain__size_cm=[1.0, 1.0, 1.0], domain__boundaries=["periodic"] * 3,
+def settle_run(dt, t_end, N=32, extra=(), threads=1, box_cm=1.0):
+    """A free sphere (rho_p 2, R = 0.15 in a periodic box of side box_cm, mu 0.1, gravity 100 along
+    -z) from rest: its velocity at t_end."""
+    L = box_cm
+    kw = dict(domain__size_cm=[L, L, L], domain__boundaries=["periodic"] * 3,
               fluid__viscosity_P=0.1, forcing__gravity_cm_s2=[0, 0, -100.0],
               particles__radius_cm=0.15, particles__density_g_cm3=2.0,
-              particles__arrangement={"type": "list", "positions_cm": [[0.5, 0.5, 0.5]]},
-              dlm__h_cm=1.0 / N, dlm__dt_max_s=dt, dlm__cfl=100.0)
+              particles__arrangement={"type": "list", "positions_cm": [[L / 2, L / 2, L / 2]]},
+              dlm__h_cm=L / N, dlm__dt_max_s=dt, dlm__cfl=100.0)
     sim = Simulation(make_case(extra, **kw), threads=threads)
     n = int(round(t_end / dt))
     for _ in range(n):
         sim.step(dt)
     return float(sim.U[0, 2]), float(sim.X[0, 2])
+
+
+def unsteady_stokes_settling(t_end, rho_p, rho_f=1.0, R=0.15, mu=0.1, g=100.0, box_cm=None, n=2000):
+    """|U| at t_end of a sphere released from rest under gravity g in Stokes flow: the equation of
+    Maxey & Riley (1983, Phys. Fluids 26:883) with added mass 1/2 and the Basset history force,
+
+        (rho_p + rho_f/2) V dW/dt = F - 6 pi mu R W - 6 R^2 sqrt(pi mu rho_f) int_0^t W'(s) ds / sqrt(t - s),
+
+    W the velocity relative to the fluid, F = (rho_p - rho_f) V g.  In a periodic box of side L
+    without a balancing pressure gradient the whole fluid takes the excess weight too and
+    accelerates at A = (rho_p - rho_f) V g / (rho_f L^3); then F gains (3/2) rho_f V A - (rho_p +
+    rho_f / 2) V A and U = W + A t.  The box's images are left out (the drag's change from them is
+    small while the vorticity has not spread far: sqrt(nu t) = 0.07 cm at t = 0.05 s).  Implicit
+    steps of t_end / n, the history integral exact for a piecewise-constant W'; n = 2000 is within
+    1e-4 of n = 32000."""
+    V = 4.0 / 3.0 * np.pi * R ** 3
+    A = (rho_p - rho_f) * V * g / (rho_f * box_cm ** 3) if box_cm else 0.0
+    M = (rho_p + 0.5 * rho_f) * V
+    F = (rho_p - rho_f) * V * g + 1.5 * rho_f * V * A - M * A
+    c = 6.0 * np.pi * mu * R
+    b = 6.0 * R * R * np.sqrt(np.pi * mu * rho_f)
+    dt = t_end / n
+    a, W = np.zeros(n), 0.0
+    for k in range(n):
+        s = np.arange(k) * dt
+        t = (k + 1) * dt
+        history = float(np.sum(a[:k] * 2.0 * (np.sqrt(t - s) - np.sqrt(t - s - dt))))
+        a[k] = (F - c * W - b * history) / (M + c * dt + 2.0 * b * np.sqrt(dt))
+        W += a[k] * dt
+    return W + A * t_end
 
 
 def cmd_settle(args):

@@ -39,10 +39,13 @@ def periodic_box(N, dt, **kw):
                                 dlm__h_cm=1.0 / N, dlm__dt_max_s=dt, dlm__cfl=100.0, **kw), threads=1)
 
 
-def fluid_substeps(sim, coupling, dt, X_next):
-    """Simulation's sub-steps 1-3 with the markers' memory spread before the viscous step."""
+def fluid_substeps(sim, coupling, dt, X_next, change=None):
+    """Simulation's sub-steps 1-3 with the markers' memory spread before the viscous step and,
+    for free spheres, change = the arguments of share_with_interior after X."""
     sim._advect(dt)
     coupling.apply_memory(sim.u, dt, X_next=X_next)
+    if change is not None:
+        coupling.share_with_interior(sim.u, X_next, *change)
     sim._viscous(dt)
     sim._project(dt, False)
 
@@ -91,7 +94,7 @@ def marker_settle(dt, t_end, N=32, retraction=0.367, iterations=12, tolerance=1e
     for _ in range(int(round(t_end / dt))):
         U_pred = U + dt * grav                              # the predictor: gravity on the excess mass
         X_half = X + 0.5 * dt * U + 0.25 * dt * dt * grav
-        fluid_substeps(sim, mc, dt, X_half)
+        fluid_substeps(sim, mc, dt, X_half, (U_pred - U, np.zeros((1, 3)), rho_p, sim.rho_l, [True]))
         U_new, W, _ = mc.couple(sim.u, sim.p, X_half, U_pred, W, m_e, I_e, [True], np.zeros((1, 3)),
                                 sim.rho_l, nu, dt)
         X, U = X + 0.5 * dt * (U + U_new), U_new

@@ -533,6 +533,9 @@ class RigidBodyConstraint:
                             self._ml_start)
             apply_memory_force(u, self._ml_ijk, self._ml_val, self._ml_start, dt, self.n)
 
+    def share_with_interior(self, u, X, dU, dW, rho_p, rho_l, free):
+        """Nothing to do: the closed form moves the fluid inside a particle with it (markers.py)."""
+
     def rigid_motion(self, u, X, U_pred, W_pred, rho_p, rho_l, free, U_set, dt):
         """(U, W, x = [U, W]) of the closed form for the fluid u and the stored multipliers, without
         touching u.  Leaves the footprint radii Rc, the matrix A and the memory's charge FT of this

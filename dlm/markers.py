@@ -47,8 +47,9 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from .constraint import _point_ok
 from .coupling import Responses, dot, gmres
-from .geometry import sphere_inertia_per_density, sphere_volume
+from .geometry import index_range, sphere_inertia_per_density, sphere_volume
 
 
 # The fluid part I P H S of the coupling's operator, seen by one marker alone with H = P = I:
@@ -182,6 +183,42 @@ def sphere_sums(part, r, a, out):
     return out
 
 
+@njit(cache=True, parallel=True)
+def add_interior_motion(u, X, R, dU, dW, h, n, walls, sums):
+    """u += dU + dW x r at the velocity points inside each sphere |r| < R (sharp), and
+    sums[c, p] = (sum_in v, sum_in r x v) h^3 of what sphere p added through component c.
+    Parallel over the three components (each writes only its own arrays)."""
+    h3 = h ** 3
+    for c in prange(3):
+        o0 = 0.0 if c == 0 else 0.5
+        o1 = 0.0 if c == 1 else 0.5
+        o2 = 0.0 if c == 2 else 0.5
+        for p in range(X.shape[0]):
+            lo0, hi0 = index_range(X[p, 0], R[p], h, o0)
+            lo1, hi1 = index_range(X[p, 1], R[p], h, o1)
+            lo2, hi2 = index_range(X[p, 2], R[p], h, o2)
+            for i in range(lo0, hi0 + 1):
+                rx = (i + o0) * h - X[p, 0]
+                for j in range(lo1, hi1 + 1):
+                    ry = (j + o1) * h - X[p, 1]
+                    for k in range(lo2, hi2 + 1):
+                        rz = (k + o2) * h - X[p, 2]
+                        if rx * rx + ry * ry + rz * rz >= R[p] * R[p] or not _point_ok(i, j, k, c, n, walls):
+                            continue
+                        if c == 0:
+                            v = dU[p, 0] + dW[p, 1] * rz - dW[p, 2] * ry
+                        elif c == 1:
+                            v = dU[p, 1] + dW[p, 2] * rx - dW[p, 0] * rz
+                        else:
+                            v = dU[p, 2] + dW[p, 0] * ry - dW[p, 1] * rx
+                        u[c, i % n[0], j % n[1], k % n[2]] += v
+                        r = (rx, ry, rz)
+                        sums[c, p, c] += v * h3
+                        sums[c, p, 3 + (c + 1) % 3] += r[(c + 2) % 3] * v * h3
+                        sums[c, p, 3 + (c + 2) % 3] -= r[(c + 1) % 3] * v * h3
+    return sums
+
+
 class Markers:
     """The markers of one sphere at a centre, with their kernel weights on a grid."""
 
@@ -232,6 +269,7 @@ class MarkerCoupling:
         self.grid = grid
         self.iterations, self.tolerance = int(iterations), float(tolerance)
         self.memory = np.zeros((self.M, 3))
+        self._given = np.zeros((self.N, 6))
         self._force = grid.zeros_velocity()
         self.responses = Responses(grid, helmholtz, poisson, self.iterations)
         self.last_iterations, self.last_reduction = 0, 1.0
@@ -291,6 +329,24 @@ class MarkerCoupling:
             x[free] = np.linalg.solve(A, self._sums(z)[free][:, :, None])[:, :, 0]
         return (z - self._rigid(x)) / c
 
+    def share_with_interior(self, u, X, dU, dW, rho_p, rho_l, free):
+        """Sub-step 1, for a predictor run first: the predictor's change (dU, dW) of a free sphere,
+        which its excess mass alone would take, is shared with the fluid inside the sphere at X as
+        with one rigid body of mass m_e + rho V: u += v = the rigid share m_e / (m_e + rho V) of
+        the change at the velocity points inside, before the viscous step and the projection, and
+        the spheres give up the momentum that cost (kept for couple).  The coupling then starts from
+        the rigid body's own answer, not from a kick (m_e + rho V) / m_e = 101 times too large at
+        A's and E's density ratio (docs/scheme.md, section 9)."""
+        m_e = (rho_p - rho_l) * self.V
+        share = np.where(free, m_e / (m_e + rho_l * self.V), 0.0)[:, None]
+        self._given = np.zeros((self.N, 6))
+        if self.N and np.any(share * np.hstack([dU, dW])):
+            g = self.grid
+            self._given = add_interior_motion(
+                u, np.ascontiguousarray(X, dtype=float), self.R, np.ascontiguousarray(share * dU),
+                np.ascontiguousarray(share * dW), g.h, np.array(g.n, dtype=np.int64),
+                self.markers.walls, np.zeros((3, self.N, 6))).sum(0)
+
     def couple(self, u, p, X, U_pred, W_pred, m_e, I_e, free, U_set, rho, nu, dt):
         """The coupling at the centres X: adds P H S g to u and rho phi_g / dt to p, g / dt to the
         memory.  Returns (U, W, impulse): the spheres' velocities and the impulse the fluid gave
@@ -305,8 +361,9 @@ class MarkerCoupling:
         def response(g):                                    # the spheres' (U, W) change for g
             return -mass * self._sums(g)
 
-        x0 = np.where(free[:, None], np.hstack([U_pred, W_pred]) + dt * response(self.memory),
-                      np.hstack([U_set, np.zeros_like(U_set)]))
+        given, self._given = self._given, np.zeros((self.N, 6))    # share_with_interior's momenta
+        x0 = np.where(free[:, None], np.hstack([U_pred, W_pred]) - mass * given / h3
+                      + dt * response(self.memory), np.hstack([U_set, np.zeros_like(U_set)]))
         r0 = (self._rigid(x0) - self.markers.interpolate(u)).reshape(-1)
         g = np.zeros((self.M, 3))
         self.last_iterations, self.last_reduction = 0, 0.0

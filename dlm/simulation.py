@@ -5,13 +5,16 @@ Step n -> n+1 (dt adaptive from a CFL number):
      (thesis eq. 28's advection; Adams-Bashforth 2 with variable step, centred fluxes), plus the
      multipliers of the last constraint step as a body force (constraint.py, "memory"; carried
      with the particle and, for prescribed motion, extrapolated in time: docs/scheme.md) and, with
-     the incremental pressure correction (dlm.time_scheme, timescheme.py), - dt grad p^n / rho_L
+     the incremental pressure correction (dlm.time_scheme, timescheme.py), - dt grad p^n / rho_L;
+     with the markers also the rigid share of the predictor's change (step 4) at the velocity
+     points inside the spheres (markers.py, share_with_interior)
   2. viscous step, implicit, one fast direct Helmholtz solve per component (eq. 27's viscous
      part, alpha + beta = 1, gamma = 0): backward Euler, or Crank-Nicolson (dlm.viscous_scheme,
      timescheme.py)
   3. pressure projection, one fast direct Poisson solve: div u = 0 to round-off (eq. 27);
      p^{n+1} = p^n + rho phi / dt (incremental, the default) or rho phi / dt (thesis)
-  4. particle predictor with K collision sub-steps (eq. 29): U^{n+1/2}, X^{n+1/2}
+  4. particle predictor with K collision sub-steps (eq. 29): U^{n+1/2}, X^{n+1/2}; it needs no
+     fluid and runs first, so that step 1 can use it
   5. (dlm.coupling_iterations > 0) implicit coupling, coupling.py: GMRES on a footprint forcing g
      whose response through the viscous step and the projection leaves nothing for step 6 to
      correct; u += P H g (off by default: docs/scheme.md, section 5)
@@ -55,7 +58,7 @@ from .geometry import indicator_field, sphere_volume
 from .parts import Contact, Domain, TimeStepController
 from .timescheme import make_scheme, make_viscous
 
-SUBSTEPS = ("advection", "viscous", "projection", "predictor", "coupling", "constraint", "positions")
+SUBSTEPS = ("predictor", "advection", "viscous", "projection", "coupling", "constraint", "positions")
 
 
 class Prediction(NamedTuple):
@@ -172,35 +175,38 @@ class Simulation:
         return self.time_step.limit(umax)
 
     def step(self, dt, measure_div=False):
-        """Advance by dt: the sub-steps 1-7 of the module docstring, each timed (SUBSTEPS).  With
-        measure_div, record max|div u| right after the projection."""
+        """Advance by dt: the sub-steps 1-7 of the module docstring, each timed (SUBSTEPS), the
+        predictor (4) first: it needs no fluid, and sub-step 1 shares its change with the fluid
+        inside the spheres (markers).  With measure_div, record max|div u| right after the
+        projection."""
         tm = time.perf_counter
         t0 = tm()
-        self._advect(dt)
+        half = self._move_particles(dt) if len(self.X) else None
         t1 = tm()
-        self._viscous(dt)
+        self._advect(dt, half)
         t2 = tm()
-        self._project(dt, measure_div)
+        self._viscous(dt)
         t3 = tm()
-        if len(self.X):
-            half = self._move_particles(dt)
-            t4 = tm()
+        self._project(dt, measure_div)
+        t4 = tm()
+        if half is not None:
             self._couple(dt, half)
             t5 = tm()
             U_new, W_new = self._constrain(dt, half)
             t6 = tm()
             self._update_positions(dt, half, U_new, W_new)
         else:
-            t4 = t5 = t6 = tm()
+            t5 = t6 = tm()
         t7 = tm()
         for name, a, b in zip(SUBSTEPS, (t0, t1, t2, t3, t4, t5, t6), (t1, t2, t3, t4, t5, t6, t7)):
             self.timers[name] += b - a
         self.t += dt
         self.step_count += 1
 
-    def _advect(self, dt):
-        """1. advection (AB2, variable step), the mean-pressure-gradient body force and the
-        multipliers of the last constraint step ("memory")."""
+    def _advect(self, dt, half=None):
+        """1. advection (AB2, variable step), the mean-pressure-gradient body force, the
+        multipliers of the last constraint step ("memory") and, with the markers, the predictor's
+        change shared with the fluid inside the spheres."""
         g, u, f = self.grid, self.u, self.forcing
         if self.have_old:
             a_new, a_old = 1.0 + 0.5 * dt / self.dt_old, -0.5 * dt / self.dt_old
@@ -212,6 +218,9 @@ class Simulation:
         self.u, self._u_next = self._u_next, self.u
         u = self.u
         self.constraint.apply_memory(u, dt, self.U, self.X + 0.5 * dt * self.U)
+        if half is not None:
+            self.constraint.share_with_interior(u, half.X, half.U - self.U, half.W - self.W,
+                                                half.rho_p, self.rho_l, self.free)
         self.scheme.predict_pressure(u, self.p, self.walls, g.h, dt, self.rho_l)
         self.N_adv, self.N_old = self.N_old, self.N_adv
         self.have_old, self.dt_old = True, dt

@@ -186,11 +186,29 @@ def test_marker_coupling_converges_in_two_iterations_at_density_ratio_one():
     """A free sphere of rho_p / rho_f = 1.01 (case E's ratio) settling from rest (accuracy_probe's
     settle, N = 16, t = 0.05 s, dt 2e-3): its response through the excess mass alone dwarfs the
     fluid's, which the preconditioner takes out exactly.  With 2 GMRES iterations U_z is within
-    0.5 % of the converged coupling (16 iterations, residual 1e-10).  Measured: +0.28 % (without the
-    preconditioner +1.84 %; 4 iterations +0.05 %, without +0.49 %)."""
+    0.5 % of the converged coupling (16 iterations, residual 1e-10).  Measured: +0.24 %; 1 / 4
+    iterations +0.49 / +0.04 % (before the interior share +0.28 % with 2; without the
+    preconditioner +1.84 %)."""
     from accuracy_probe import settle_run
 
     opts = ["dlm.footprint=markers", "dlm.coupling_tolerance=1e-10", "particles.density_g_cm3=1.01"]
     v2 = settle_run(2e-3, 0.05, N=16, extra=opts + ["dlm.coupling_iterations=2"])[0]
     v16 = settle_run(2e-3, 0.05, N=16, extra=opts + ["dlm.coupling_iterations=16"])[0]
     assert v16 < -0.005 and abs(v2 / v16 - 1) < 5e-3, (v2, v16)
+
+
+def test_marker_sphere_near_neutral_buoyancy_follows_unsteady_stokes_from_rest():
+    """A free sphere of rho_p / rho_f = 1.01 (A's and E's ratio; R 0.15, mu 0.1, gravity 100, in a
+    2 cm periodic box at d/h 9.6) released from rest: U_z at t = 0.05 s against the Maxey-Riley
+    equation with added mass and Basset history (accuracy_probe.unsteady_stokes_settling, with the
+    box's mean acceleration).  Here the inertia is nearly all the fluid's, inside the sphere and
+    around it.  Measured at dt 5e-4 for d/h 4.8 / 9.6 / 14.4: -7.8 / -1.0 / -0.18 % (without the
+    predictor's change shared with the fluid inside, markers.py share_with_interior: -15.0 / -3.2
+    / -1.25 %); here dt 1e-3, 4 iterations: -1.08 % (without: -3.27 %).  Tolerance 1.5 %: the space
+    error measured at this d/h, 1 %, and a margin."""
+    from accuracy_probe import settle_run, unsteady_stokes_settling
+
+    opts = ["dlm.footprint=markers", "dlm.coupling_iterations=4", "particles.density_g_cm3=1.01"]
+    v = settle_run(1e-3, 0.05, N=64, extra=opts, box_cm=2.0)[0]
+    exact = unsteady_stokes_settling(0.05, 1.01, box_cm=2.0)
+    assert abs(-v / exact - 1) < 0.015, (v, exact)

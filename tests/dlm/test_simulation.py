@@ -14,7 +14,7 @@ from slugflow.case import load_case
 
 CASE_A = Path(__file__).resolve().parents[2] / "cases" / "A.yaml"
 SMALL = ["dlm.h_cm=0.1", "dlm.threads=1"]
-ORDER = ["_advect", "_viscous", "_project", "_move_particles", "_couple", "_constrain", "_update_positions"]
+ORDER = ["_move_particles", "_advect", "_viscous", "_project", "_couple", "_constrain", "_update_positions"]
 
 
 def small_case(extra=()):
@@ -49,7 +49,7 @@ def test_step_without_particles_skips_the_particle_sub_steps(monkeypatch):
     sim = Simulation(small_case(["particles.arrangement.type=none"]), threads=1)
     calls = record_calls(sim, monkeypatch)
     sim.step(1e-3)
-    assert calls == ORDER[:3]
+    assert calls == ORDER[1:4]
 
 
 def test_time_step_controller():
