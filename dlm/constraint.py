@@ -160,6 +160,16 @@ def footprint_moments(u, X, R, w, h, n, walls, rho_l, A, b, Vh, memory, ml_ijk, 
 
 
 @njit(cache=True, inline="always")
+def rigid_component(c, U, W, p, rx, ry, rz):
+    """Component c of U_p + W_p x r at the offset r = (rx, ry, rz) from particle p's centre."""
+    if c == 0:
+        return U[p, 0] + W[p, 1] * rz - W[p, 2] * ry
+    if c == 1:
+        return U[p, 1] + W[p, 2] * rx - W[p, 0] * rz
+    return U[p, 2] + W[p, 0] * ry - W[p, 1] * rx
+
+
+@njit(cache=True, inline="always")
 def _point_ok(i, j, k, c, n, walls):
     """Grid point of component c exists (inside the walls, not a wall face)."""
     if walls[0] and (i < 0 or i >= n[0] or (c == 0 and i == 0)):
@@ -371,12 +381,7 @@ def impose_rigid_motion(u, X, R, U, W, w, h, n, walls, Lam, Inc, lo, dt, memory,
                         phi = smoothed_indicator(reach - math.sqrt(q2 + rz * rz), w)
                         if phi == 0.0:
                             continue
-                        if c == 0:
-                            rigid = U[p, 0] + W[p, 1] * rz - W[p, 2] * ry
-                        elif c == 1:
-                            rigid = U[p, 1] + W[p, 2] * rx - W[p, 0] * rz
-                        else:
-                            rigid = U[p, 2] + W[p, 0] * ry - W[p, 1] * rx
+                        rigid = rigid_component(c, U, W, p, rx, ry, rz)
                         ii, jj, kk = _wrap(i, n[0]), _wrap(j, n[1]), _wrap(k, n[2])
                         delta = phi * (rigid - u[c, ii, jj, kk])
                         u[c, ii, jj, kk] += delta

@@ -47,7 +47,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .constraint import _point_ok
+from .constraint import _point_ok, rigid_component
 from .coupling import Responses, dot, gmres
 from .geometry import index_range, sphere_inertia_per_density, sphere_volume
 
@@ -205,12 +205,7 @@ def add_interior_motion(u, X, R, dU, dW, h, n, walls, sums):
                         rz = (k + o2) * h - X[p, 2]
                         if rx * rx + ry * ry + rz * rz >= R[p] * R[p] or not _point_ok(i, j, k, c, n, walls):
                             continue
-                        if c == 0:
-                            v = dU[p, 0] + dW[p, 1] * rz - dW[p, 2] * ry
-                        elif c == 1:
-                            v = dU[p, 1] + dW[p, 2] * rx - dW[p, 0] * rz
-                        else:
-                            v = dU[p, 2] + dW[p, 0] * ry - dW[p, 1] * rx
+                        v = rigid_component(c, dU, dW, p, rx, ry, rz)
                         u[c, i % n[0], j % n[1], k % n[2]] += v
                         r = (rx, ry, rz)
                         sums[c, p, c] += v * h3
