@@ -3,6 +3,7 @@ slurm-wlm) through Snakemake's SLURM executor plugin and the profile workflow/pr
 case and one regime point, simulated by the real dlm, each job submitted with sbatch and seen finished by
 squeue (no accounting, so no sacct)."""
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -58,7 +59,9 @@ def test_smoke_case_and_regime_point_through_slurm(slurm, tmp_path):
                        text=True, check=True).stdout.split()
     assert len(q) == 4 and all(line.endswith("|COMPLETED") for line in q), q
     ctld = (slurm / "slurmctld.log").read_text()
-    assert ctld.count("sched: Allocate JobId=") == 4
+    # started by the main scheduler or, when it comes first, by the backfill scheduler (both log it)
+    started = re.findall(r"(?:sched: Allocate|sched/backfill: _start_job: Started) JobId=(\d+)", ctld)
+    assert len(started) == len(set(started)) == 4, started
     job_logs = list((repo / ".snakemake" / "slurm_logs").rglob("*.log"))
     assert {p.parts[-3] for p in job_logs} == {"rule_dlm_run", "rule_metrics", "rule_regime_dlm_run",
                                               "rule_regime_metrics"}
