@@ -47,7 +47,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .constraint import _point_ok, rigid_component
+from .constraint import _k_window, _point_ok, _wrap, rigid_component
 from .coupling import Responses, dot, gmres
 from .geometry import index_range, sphere_inertia_per_density, sphere_volume
 
@@ -201,12 +201,16 @@ def add_interior_motion(u, X, R, dU, dW, h, n, walls, sums):
                 rx = (i + o0) * h - X[p, 0]
                 for j in range(lo1, hi1 + 1):
                     ry = (j + o1) * h - X[p, 1]
-                    for k in range(lo2, hi2 + 1):
+                    q2 = rx * rx + ry * ry
+                    if q2 >= R[p] * R[p]:                  # the whole row is outside
+                        continue
+                    klo, khi = _k_window(q2, R[p], X[p, 2], h, o2, lo2, hi2)
+                    for k in range(klo, khi + 1):
                         rz = (k + o2) * h - X[p, 2]
-                        if rx * rx + ry * ry + rz * rz >= R[p] * R[p] or not _point_ok(i, j, k, c, n, walls):
+                        if q2 + rz * rz >= R[p] * R[p] or not _point_ok(i, j, k, c, n, walls):
                             continue
                         v = rigid_component(c, dU, dW, p, rx, ry, rz)
-                        u[c, i % n[0], j % n[1], k % n[2]] += v
+                        u[c, _wrap(i, n[0]), _wrap(j, n[1]), _wrap(k, n[2])] += v
                         r = (rx, ry, rz)
                         sums[c, p, c] += v * h3
                         sums[c, p, 3 + (c + 1) % 3] += r[(c + 2) % 3] * v * h3
