@@ -31,13 +31,18 @@ from slugflow.case import apply_overrides, validate  # noqa: E402
 from dlm.simulation import Simulation  # noqa: E402
 
 ZICK_HOMSY = {0.027: 2.008, 0.064: 2.810, 0.125: 4.292}
+# the grid footprint, closed-form constraint and incremental projection (docs/scheme.md, sections 1-5)
+PROBE_SCHEME = {"footprint": "radius", "coupling_iterations": 0, "time_scheme": "incremental"}
 
 
 def make_case(extra=(), **kw):
     """A validated case with no particles: keyword paths with "__" (domain__size_cm=[...]) set
-    Python values, ``extra`` strings as dlm check's --set."""
+    Python values, ``extra`` strings as dlm check's --set.  The base keeps the grid scheme
+    (PROBE_SCHEME, dlm's default until the markers became it), so that the figures docs/scheme.md
+    quotes from these probes stay reproducible; ``extra`` selects another."""
     raw = {"name": "probe", "fluid": {"viscosity_P": 1.0}, "run": {"end_time_s": 1.0},
-           "particles": {"arrangement": {"type": "none"}}, "dlm": {"collision": {"model": "none"}}}
+           "particles": {"arrangement": {"type": "none"}},
+           "dlm": {"collision": {"model": "none"}, **PROBE_SCHEME}}
     for key, val in kw.items():
         node = raw
         parts = key.split("__")

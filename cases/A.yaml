@@ -28,8 +28,10 @@ notes:
     dt_max = 1e-3 s and CFL 0.4. Measured with the former scheme (dlm.time_scheme: thesis,
     multiplier_memory_frame: grid; docs/results): halving both lowers the steady slug speed from 19.97 to 19.18 cm/s (4 %); the
     splitting is first order in dt, and the value extrapolated to dt -> 0 is 18.4 cm/s. For
-    time-accurate numbers set dlm.dt_max_s smaller (cost grows as 1/dt). With today's default scheme (incremental projection, body-frame multipliers; docs/scheme.md) the
-    change is 18.755 -> 18.457 cm/s (1.6 %, runs to 0.6 s).
+    time-accurate numbers set dlm.dt_max_s smaller (cost grows as 1/dt). With the grid scheme of a7dcbc8 (incremental projection, body-frame multipliers) the
+    change was 18.755 -> 18.457 cm/s (1.6 %, runs to 0.6 s); with today's default (surface markers, 2
+    coupling iterations, rotational projection; docs/scheme.md, section 9) it is 17.629 -> 17.800 cm/s
+    (+0.97 %, steady part of runs to 0.9 s; +2.1 % at t = 0.6 s).
 domain:
   size_cm: [1.8, 0.8, 3.6]
   boundaries: [wall, periodic, periodic]

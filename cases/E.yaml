@@ -28,8 +28,9 @@ notes:
     multiplier_memory_frame: grid; docs/results): halving both lowers the steady slug speed from 4.995 to 4.501 cm/s (10 %); the
     splitting is first order in dt (three levels, 4.995 / 4.501 / 4.252 cm/s at dt_max = 1e-3 / 5e-4 /
     2.5e-4 s: observed order 0.99), and the value extrapolated to dt -> 0 is 4.00 cm/s. For
-    time-accurate numbers set dlm.dt_max_s smaller (cost grows as 1/dt). With today's default scheme (incremental projection, body-frame multipliers; docs/scheme.md) the
-    change is 4.561 -> 4.347 cm/s (4.9 %).
+    time-accurate numbers set dlm.dt_max_s smaller (cost grows as 1/dt). With the grid scheme of a7dcbc8 (incremental projection, body-frame multipliers) the
+    change was 4.561 -> 4.347 cm/s (4.9 %); with today's default (surface markers, 2 coupling
+    iterations, rotational projection; docs/scheme.md, section 9) it is 3.9523 -> 3.9605 cm/s (+0.21 %).
 domain:
   size_cm: [1.8, 0.8, 3.6]
   boundaries: [wall, periodic, periodic]

@@ -40,10 +40,10 @@ profiles:
     # box into near-cubic cells: 0.3 cm gives 6 x 3 x 12 cells (0.3 x 0.267 x 0.3 cm).
     second_resolution:
       # A, B, C, D are left out: at h = 0.05 cm their spheres overlap by more than R/2 under the thesis's
-      # soft repulsion (dlm stops them as runaways: B, C, D at t = 0.32-0.56 s; A at t = 0.869 s, gap
-      # -0.052 cm, since the incremental projection of docs/scheme.md), so no second level of the same
-      # physics exists for them
-      cases: [A-duct, E, F, G]
+      # soft repulsion (dlm stops them as runaways; measured with the former grid scheme B, C, D at
+      # t = 0.32-0.56 s, A at t = 0.869 s; with the surface markers A at t = 0.28 s, and F at t = 0.695 s),
+      # so no second level of the same physics exists for them; F is left out since the markers
+      cases: [A-duct, E, G]
       dlm: {order: 2, set: {dlm.h_cm: 0.05, dlm.collision.range_h: 0.75}}
       # cfddem at every case (B, C, D too: their band serves the matched-contact comparison)
       cfddem: {order: 1, set: {cfddem.cell_size_cm: 0.3}, cases: [A, A-duct, B, C, D, E, F, G]}
@@ -107,12 +107,13 @@ profiles:
       default_target: false
       dlm:
         # d/h = 4, 8, 16; the repulsion range stays 0.0375 cm (range_h = 1.5 x 0.025 cm / h); A, B, C, D
-        # cannot run at d/h = 4 under the thesis's repulsion (second_resolution above): A has d/h = 8, 16
+        # and F cannot run at d/h = 4 under the thesis's repulsion (second_resolution above): A and F have
+        # d/h = 8, 16
         space:
           formal_order: 2
           cases: [A, A-duct, E, F, G]
           levels:
-            - {name: dlm-res2, cases: [A-duct, E, F, G]}
+            - {name: dlm-res2, cases: [A-duct, E, G]}
             - {name: dlm}
             - {name: dlm-h16, set: {dlm.h_cm: 0.0125, dlm.collision.range_h: 3.0}}
         # dt_max and CFL / 1, / 2, / 4

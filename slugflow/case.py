@@ -122,13 +122,13 @@ SCHEMA = {
                                 doc="footprint radius = R + offset x h (dlm/geometry.py)"),
         "multiplier_memory": F("bool", default=True,
                                doc="apply the last constraint multiplier as a body force (dlm/constraint.py)"),
-        "time_scheme": F("str", default="incremental", choices=("thesis", "incremental", "rotational"),
+        "time_scheme": F("str", default="rotational", choices=("thesis", "incremental", "rotational"),
                          doc="pressure projection: thesis (non-incremental), incremental or "
                              "rotational pressure correction (dlm/timescheme.py, docs/scheme.md)"),
         "viscous_scheme": F("str", default="backward_euler", choices=("backward_euler", "crank_nicolson"),
                             doc="viscous step: backward Euler or Crank-Nicolson (dlm/timescheme.py, "
                                 "docs/scheme.md section 7)"),
-        "footprint": F("str", default="radius", choices=("radius", "volume", "markers"),
+        "footprint": F("str", default="markers", choices=("radius", "volume", "markers"),
                        doc="sharp footprint: the points within R + offset (radius), or as many points "
                            "as that sphere holds cells, nearest first (volume); or surface markers "
                            "with a smoothed kernel (markers, needs the coupling: dlm/markers.py; "
@@ -142,7 +142,7 @@ SCHEMA = {
         "multiplier_memory_frame": F("str", default="body", choices=("body", "grid"),
                                      doc="body: the stored multipliers move with the particle; grid: "
                                          "they stay at their grid points (frame-dependent; docs/scheme.md)"),
-        "coupling_iterations": F("int", default=0, unit="-", nonneg=True,
+        "coupling_iterations": F("int", default=2, unit="-", nonneg=True,
                                  doc="GMRES iterations of the implicit coupling per step; 0 = off "
                                      "(dlm/coupling.py, docs/scheme.md)"),
         "coupling_tolerance": F("float", default=1.0e-3, unit="-", positive=True,
@@ -554,6 +554,17 @@ def _check_run(src, case):
             case["dlm"]["marker_retraction_h"] * case["dlm"]["h_cm"] < case["particles"]["radius_cm"]):
         _fail(src, "dlm.marker_retraction_h", case["dlm"]["marker_retraction_h"], "h",
               "must leave the marker shell inside the sphere (retraction x h < particles.radius_cm)")
+    if case["dlm"]["footprint"] == "markers" and case["particles"]["motion"] == "free" \
+            and case["particles"]["arrangement"]["type"] != "none":
+        rho_l = case["fluid"]["density_g_cm3"]
+        densities = [("particles.density_g_cm3", case["particles"]["density_g_cm3"])] + [
+            (f"events[{n}].set.particles.density_g_cm3", ev["set"]["particles.density_g_cm3"])
+            for n, ev in enumerate(case["events"]) if "particles.density_g_cm3" in ev["set"]]
+        for key, rho in densities:
+            if not rho > rho_l:
+                _fail(src, key, rho, "g/cm^3",
+                      f"free spheres with dlm.footprint: markers must be denser than the fluid "
+                      f"({rho_l} g/cm^3: the coupling weighs their excess mass); use dlm.footprint: radius")
     if not case["dlm"]["coupling_tolerance"] < 1:
         _fail(src, "dlm.coupling_tolerance", case["dlm"]["coupling_tolerance"], "",
               "must be below 1 (the factor by which the coupling's residual falls)")

@@ -127,7 +127,9 @@ def test_coupled_moving_array_has_the_drag_of_the_fixed_array_along_its_path():
 @pytest.mark.parametrize("overrides, key", [
     (["dlm.coupling_iterations=2", "dlm.multiplier_memory=false"], "dlm.coupling_iterations"),
     (["dlm.coupling_tolerance=1.5"], "dlm.coupling_tolerance"),
-    (["dlm.footprint=markers"], "dlm.footprint"),
+    (["dlm.footprint=markers", "dlm.coupling_iterations=0"], "dlm.footprint"),
+    (["particles.density_g_cm3=1.0"], "particles.density_g_cm3"),      # markers: m_e = 0
+    (["events=[{time_s: 0.1, set: {particles.density_g_cm3: 0.9}}]"], "particles.density_g_cm3"),
     (["dlm.footprint=markers", "dlm.coupling_iterations=2", "dlm.marker_retraction_h=4"],
      "dlm.marker_retraction_h"),
     (["dlm.coupling_iterations=-1"], "dlm.coupling_iterations"),

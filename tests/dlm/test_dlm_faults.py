@@ -22,7 +22,9 @@ from dlm.cli import main
 
 ROOT = Path(__file__).resolve().parents[2]
 CASE_A = str(ROOT / "cases" / "A.yaml")
-QUICK = ["--quiet", "--set", "dlm.h_cm=0.1", "--set", "dlm.threads=1", "--set", "run.output_interval_s=0.002",
+# h = R/2 with the repulsion's range at the profile's 0.0375 cm: the coarsest grid the surface markers
+# resolve (at h = R the default scheme lets A's spheres overlap by R/2 at t = 0.022 s)
+QUICK = ["--quiet", "--set", "dlm.h_cm=0.05", "--set", "dlm.collision.range_h=0.75", "--set", "dlm.threads=1", "--set", "run.output_interval_s=0.002",
          "--set", "run.field_output_interval_s=0.004", "--set", "dlm.checkpoint_every_steps=4"]
 
 
