@@ -10,7 +10,8 @@ from dlm.simulation import Simulation
 from dlm.geometry import sphere_volume
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "bench"))
-from accuracy_probe import make_case  # noqa: E402
+from accuracy_probe import PROBE_SCHEME, make_case  # noqa: E402
+from slugflow.case import SCHEMA  # noqa: E402
 
 
 # ------------------------------------------------------------------------------------------------
@@ -95,12 +96,18 @@ def total_momentum(sim):
     return fluid + (m_e[:, None] * sim.U).sum(axis=0), m_e
 
 
-def test_periodic_box_conserves_momentum():
+# make_case's base is the grid scheme (accuracy_probe.PROBE_SCHEME); DEFAULT_SCHEME: dlm's defaults of those keys
+DEFAULT_SCHEME = [f"dlm.{k}={SCHEMA['dlm'][k].default}" for k in PROBE_SCHEME]
+BOTH_SCHEMES = pytest.mark.parametrize("scheme", [[], DEFAULT_SCHEME], ids=["grid", "markers"])
+
+
+@BOTH_SCHEMES
+def test_periodic_box_conserves_momentum(scheme):
     """Fully periodic: total momentum (fluid + particles' excess) changes only by the impulse of
     the body forces, -grad(p) tau dt + sum m_e g dt, to round-off, while particles move, collide
     and spin."""
     pos = [[0.3, 0.3, 0.3], [0.62, 0.35, 0.5], [0.45, 0.8, 0.8]]
-    case = make_case(domain__size_cm=[1.0, 1.0, 1.0], domain__boundaries=["periodic"] * 3,
+    case = make_case(scheme, domain__size_cm=[1.0, 1.0, 1.0], domain__boundaries=["periodic"] * 3,
                      particles__radius_cm=0.12, particles__density_g_cm3=1.5,
                      particles__arrangement={"type": "list", "positions_cm": pos},
                      forcing__mean_pressure_gradient_dyn_cm3=[0, 30.0, -50.0],
@@ -126,10 +133,10 @@ def test_periodic_box_conserves_momentum():
 ZICK_HOMSY = {0.027: 2.008, 0.064: 2.810, 0.125: 4.292}
 
 
-def drag_coefficient(c, N, dt, steps=300):
+def drag_coefficient(c, N, dt, steps=300, scheme=()):
     a = (3 * c / (4 * np.pi)) ** (1 / 3)            # box of side 1
     G, mu = 1.0, 1.0
-    case = make_case(domain__size_cm=[1.0, 1.0, 1.0], domain__boundaries=["periodic"] * 3,
+    case = make_case(scheme, domain__size_cm=[1.0, 1.0, 1.0], domain__boundaries=["periodic"] * 3,
                      fluid__viscosity_P=mu, forcing__mean_pressure_gradient_dyn_cm3=[0, 0, -G],
                      forcing__gravity_cm_s2=[0, 0, 0], particles__radius_cm=float(a),
                      particles__motion="fixed",
@@ -156,15 +163,27 @@ def test_zick_homsy_drag(c, N, dt):
     assert abs(K / ZICK_HOMSY[c] - 1) < 0.03, (K, ZICK_HOMSY[c])
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("c,N,dt", [(0.064, 34, 4e-3), (0.064, 34, 1e-3), (0.125, 32, 4e-3)])
+def test_zick_homsy_drag_with_the_default_markers(c, N, dt):
+    """dlm's default scheme (markers, 2 coupling iterations): K within 1 % of Zick & Homsy at
+    d/h >= 16, for two time steps (issue 9).  Measured -0.47 / -0.25 % (c = 0.064, dt 4e-3 / 1e-3)
+    and -0.70 % (c = 0.125, d/h 19.9)."""
+    K, d_over_h = drag_coefficient(c, N, dt, steps=300 if dt >= 4e-3 else 800, scheme=DEFAULT_SCHEME)
+    assert d_over_h >= 16
+    assert abs(K / ZICK_HOMSY[c] - 1) < 0.01, (K, ZICK_HOMSY[c])
+
+
 # ------------------------------------------------------------------------------------------------
 # Collisions with the fluid
 # ------------------------------------------------------------------------------------------------
-def test_sphere_settles_on_wall_at_the_thesis_equilibrium_gap():
+@BOTH_SCHEMES
+def test_sphere_settles_on_wall_at_the_thesis_equilibrium_gap(scheme):
     """A sphere (rho 1.1) settles onto the x = 0 wall: it never touches it, and at rest the wall
     force of eq. 13 balances the buoyant weight (closed-form root)."""
     R, h = 0.1, 0.025
     rho_p, g, mu = 1.1, 981.0, 0.05
-    case = make_case(domain__size_cm=[0.6, 0.4, 0.4], domain__boundaries=["wall", "periodic", "periodic"],
+    case = make_case(scheme, domain__size_cm=[0.6, 0.4, 0.4], domain__boundaries=["wall", "periodic", "periodic"],
                      fluid__viscosity_P=mu, particles__radius_cm=R, particles__density_g_cm3=rho_p,
                      particles__arrangement={"type": "list", "positions_cm": [[0.2, 0.2, 0.2]]},
                      forcing__gravity_cm_s2=[-g, 0, 0], dlm__h_cm=h, dlm__dt_max_s=5e-4,
@@ -186,9 +205,10 @@ def test_sphere_settles_on_wall_at_the_thesis_equilibrium_gap():
     assert abs(gaps[-1] - gap_eq) < 0.03 * (rng / 2), (gaps[-1], gap_eq)
 
 
-def test_approaching_spheres_never_touch_and_conserve_momentum():
+@BOTH_SCHEMES
+def test_approaching_spheres_never_touch_and_conserve_momentum(scheme):
     R = 0.1
-    case = make_case(domain__size_cm=[0.6, 0.6, 1.2], domain__boundaries=["periodic"] * 3,
+    case = make_case(scheme, domain__size_cm=[0.6, 0.6, 1.2], domain__boundaries=["periodic"] * 3,
                      particles__radius_cm=R, particles__density_g_cm3=1.01,
                      particles__arrangement={"type": "list", "positions_cm": [[0.3, 0.3, 0.47], [0.3, 0.3, 0.73]]},
                      fluid__viscosity_P=0.01, forcing__gravity_cm_s2=[0, 0, 0], dlm__h_cm=0.025,
@@ -205,5 +225,7 @@ def test_approaching_spheres_never_touch_and_conserve_momentum():
     assert min(gaps) > 0.0
     assert min(gaps) < 1.5 * 0.025                     # they did come within the force range
     assert np.max(np.abs(P1 - P0)) < 1e-12 * 20 * 1.01 * sphere_volume(R)
-    # symmetric repulsion: mirror-symmetric motion
-    assert abs(sim.U[0, 2] + sim.U[1, 2]) < 1e-9 * max(1.0, abs(sim.U[0, 2]))
+    # symmetric repulsion: mirror-symmetric motion (the grid footprint; the markers' Fibonacci shell
+    # is not mirror-symmetric, so there the symmetry holds only to the discretisation error)
+    if not scheme:
+        assert abs(sim.U[0, 2] + sim.U[1, 2]) < 1e-9 * max(1.0, abs(sim.U[0, 2]))
