@@ -129,10 +129,10 @@ SCHEMA = {
                             doc="viscous step: backward Euler or Crank-Nicolson (dlm/timescheme.py, "
                                 "docs/scheme.md section 7)"),
         "footprint": F("str", default="markers", choices=("radius", "volume", "markers"),
-                       doc="sharp footprint: the points within R + offset (radius), or as many points "
-                           "as that sphere holds cells, nearest first (volume); or surface markers "
-                           "with a smoothed kernel (markers, needs the coupling: dlm/markers.py; "
-                           "docs/scheme.md, section 6)"),
+                       doc="surface markers with a smoothed kernel (markers, needs the coupling: "
+                           "dlm/markers.py; docs/scheme.md, sections 6 and 11), or a sharp grid "
+                           "footprint: the points within R + offset (radius), or as many points as "
+                           "that sphere holds cells, nearest first (volume)"),
         "marker_retraction_h": F("float", default=0.367, unit="h", nonneg=True,
                                  doc="markers: the shell lies at R - retraction x h (calibrated on "
                                      "c = 0.064 at d/h = 16, docs/scheme.md section 6)"),
