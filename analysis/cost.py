@@ -97,8 +97,9 @@ def main(argv=None):
     tot = df.groupby("level")["seconds"].sum()
     print("\nper level (s):\n" + tot.to_string(float_format=lambda v: f"{v:.0f}"))
     total = df["seconds"].sum()
-    print(f"\ntotal {total:.0f} s = {total / 3600:.1f} h of simulator time; with 2 cores and threads_per_run 2, "
-          f"about {total / 3600:.1f} h elapsed (dlm runs use both cores; cfddem runs one each)")
+    print(f"\ntotal {total:.0f} s = {total / 3600:.1f} h of simulator time (each run's own wall time, at the "
+          f"threads it ran with); on 2 cores the elapsed time is about that for runs on 2 threads and about "
+          f"half of it for runs on 1 (two at once, each some 10 % slower: docs/benchmarks.md)")
 
 
 if __name__ == "__main__":

@@ -9,8 +9,9 @@ cases: [A, B, C, D, E, F, G, A-duct]
 #   snakemake --cores 2 --config 'simulators=[dlm,cfddem]'
 simulators: [dlm, cfddem]
 
-# threads given to one simulator run (capped by --cores)
-threads_per_run: 2
+# threads given to one simulator run (capped by --cores).  1: two runs at once on 2 cores give 1.48x the
+# throughput of one run on 2 threads with dlm's default scheme (docs/benchmarks.md, 2026-12-20)
+threads_per_run: 1
 
 # command that implements `dlm run CASE --out DIR [--set k=v ...]`; empty = the `dlm` script next to
 # the Python running Snakemake if there is one, else `<python> -m dlm.cli`
