@@ -27,7 +27,11 @@ notes:
     dt_max = 1e-3 s and CFL 0.4. Measured with the former scheme (dlm.time_scheme: thesis,
     multiplier_memory_frame: grid; docs/results): halving both lowers the steady slug speed from 10.38 to 9.13 cm/s (12 %); the
     splitting is first order in dt, and the value extrapolated to dt -> 0 is 7.88 cm/s. For
-    time-accurate numbers set dlm.dt_max_s smaller (cost grows as 1/dt). Not yet remeasured with today's default scheme (docs/scheme.md).
+    time-accurate numbers set dlm.dt_max_s smaller (cost grows as 1/dt). With today's default scheme
+    (surface markers; docs/scheme.md, section 11) and CFL 0.4 the spheres overlap by more than R/2 at
+    t = 0.804 s and the run stops; with CFL 0.2 (and dt_max 5e-4 s) it runs to 1 s, smallest gap
+    -0.0104 cm. So F runs at CFL 0.2 (dlm.cfl below), and its second time step is the convergence
+    level dt / 4 (dt_max 2.5e-4 s, CFL 0.1), not second_time_step (config/config.yaml).
 domain:
   size_cm: [1.8, 0.8, 3.6]
   boundaries: [wall, periodic, periodic]
@@ -45,6 +49,8 @@ particles:
     counts: [3, 3, 8]
     spacing_cm: [0.28, 0.26666666666666666, 0.28]
     first_center_cm: [0.14, 0.13333333333333333, 0.58]
+dlm:
+  cfl: 0.2              # F's spheres run away at 0.4 with the markers (notes: Time step)
 run:
   end_time_s: 1.0
   output_interval_s: 0.005

@@ -51,8 +51,9 @@ profiles:
     # a second time-step limit of dlm (dt_max and CFL halved) at the profile's grid, for a band in time
     # added to the band in space (runs into <results>/dlm-dt2/<case>/); order: assumed order in dt, 1
     # (Marchuk-Yanenko operator splitting, thesis §4.6)
+    # F is left out: it runs at CFL 0.2 already (cases/F.yaml), so its second step is dt / 4 (convergence)
     second_time_step:
-      cases: [A, A-duct, B, C, D, E, F, G]
+      cases: [A, A-duct, B, C, D, E, G]
       order: 1
       set: {dlm.dt_max_s: 5.0e-4, dlm.cfl: 0.2}
     # dlm with the CFD-DEM reference's contact law (Hertz + restitution damping + Coulomb friction from the
@@ -122,7 +123,7 @@ profiles:
           formal_order: 1
           levels:
             - {name: dlm}
-            - {name: dlm-dt2}
+            - {name: dlm-dt2, cases: [A, A-duct, B, C, D, E, G]}     # F: second_time_step above
             - {name: dlm-dt4, set: {dlm.dt_max_s: 2.5e-4, dlm.cfl: 0.1}}
       cfddem:
         # cells 0.3, 0.2, 0.14, 0.1 cm at the fixed smoothing length cfddem.smoothing_length_cm (0.5 cm);
