@@ -29,9 +29,10 @@ notes:
     splitting is first order in dt, and the value extrapolated to dt -> 0 is 7.88 cm/s. For
     time-accurate numbers set dlm.dt_max_s smaller (cost grows as 1/dt). With today's default scheme
     (surface markers; docs/scheme.md, section 11) and CFL 0.4 the spheres overlap by more than R/2 at
-    t = 0.804 s and the run stops; with CFL 0.2 (and dt_max 5e-4 s) it runs to 1 s, smallest gap
-    -0.0104 cm. So F runs at CFL 0.2 (dlm.cfl below), and its second time step is the convergence
-    level dt / 4 (dt_max 2.5e-4 s, CFL 0.1), not second_time_step (config/config.yaml).
+    t = 0.804 s and the run stops; with CFL 0.2 it runs to 1 s (smallest gap -0.0100 cm, steady
+    7.705 cm/s; 7.705 with dt_max 5e-4 s too, since CFL 0.2 sets 2432 of its 2678 steps). So F runs
+    at CFL 0.2 (dlm.cfl below), and its second time step is the convergence level dt / 4 (dt_max
+    2.5e-4 s, CFL 0.1), not second_time_step (config/config.yaml).
 domain:
   size_cm: [1.8, 0.8, 3.6]
   boundaries: [wall, periodic, periodic]
