@@ -43,7 +43,7 @@ profiles:
       # A, B, C, D are left out: at h = 0.05 cm their spheres overlap by more than R/2 under the thesis's
       # soft repulsion (dlm stops them as runaways; measured with the former grid scheme B, C, D at
       # t = 0.32-0.56 s, A at t = 0.869 s; with the surface markers A at t = 0.28 s, and F at t = 0.695 s at CFL 0.4),
-      # so no second level of the same physics exists for them; F is left out since the markers
+      # so no second level of the same physics exists for them (F: since the markers became the default)
       cases: [A-duct, E, G]
       dlm: {order: 2, set: {dlm.h_cm: 0.05, dlm.collision.range_h: 0.75}}
       # cfddem at every case (B, C, D too: their band serves the matched-contact comparison)

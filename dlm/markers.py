@@ -261,9 +261,8 @@ class MarkerCoupling:
         self.V = sphere_volume(self.R)
         self.I_per_rho = sphere_inertia_per_density(self.R)
         shells = [surface_markers(R - retraction * grid.h, grid.h) for R in self.R]
-        self.part = np.concatenate([np.full(len(o), p) for p, o in enumerate(shells)]
-                                   + [np.zeros(0, dtype=np.int64)])    # + [] for no spheres
-        self.markers = Markers(grid, np.concatenate(shells + [np.zeros((0, 3))]))
+        self.part = np.repeat(np.arange(len(shells)), [len(o) for o in shells])   # sphere of each marker
+        self.markers = Markers(grid, np.vstack([np.zeros((0, 3)), *shells]))
         self.r = self.markers.offsets                      # marker offsets from the centres
         self.N, self.M = len(shells), len(self.part)
         self.grid = grid
