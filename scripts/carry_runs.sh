@@ -33,8 +33,7 @@ EOF
     ;;
   restore)
     [[ -d $store ]] || { echo "[carry] nothing stored under $store" >&2; exit 1; }
-    cp -a "$store/." "$results/"
-    find "$store" -type f -printf '%P\n' | while IFS= read -r f; do touch "$results/$f"; done
+    cp -r "$store/." "$results/"        # without -p: the copies get today's time, newer than their inputs
     echo "[carry] restored $(find "$store" -name run.json | wc -l) runs of $rev into $results"
     ;;
   *) echo "[carry] unknown mode '$mode' (save or restore)" >&2; exit 2 ;;
