@@ -1,7 +1,8 @@
 # The convergence study that fits one working session on 2 cores (make convergence-budget), laid over
 # config/config.yaml with `--configfile`: every level of make convergence but dlm's dt / 4 for B, C, D
-# (which keep dt / 1, 2). cfddem: cells 0.3 / 0.2 / 0.14 / 0.1 cm, CFD step / 2, coupling interval x 2 and
-# the Beetstra drag as model form. dlm: d/h = 4 / 8 / 16 (A, F: 8 / 16, they run away at 4) and dt / 1, 2, 4.
+# (which keep dt / 1, 2) and d/h 12. cfddem: cells 0.3 / 0.2 / 0.14 / 0.1 cm, CFD step / 2, coupling
+# interval x 2 and the Beetstra drag as model form. dlm: d/h = 4 / 8 / 16 (A, F: 8 / 16, they run away
+# at 4; the levels of docs/results at 74084d6) and dt / 1, 2, 4.
 # Cases with two levels of an axis get the assumed formal order (rows say "two levels: assumed order").
 # docs/convergence.md says how long each level took and which target made docs/results/bands.csv.
 profiles:
