@@ -30,8 +30,9 @@ notes:
     splitting is first order in dt, and the value extrapolated to dt -> 0 is 18.4 cm/s. For
     time-accurate numbers set dlm.dt_max_s smaller (cost grows as 1/dt). With the grid scheme of a7dcbc8 (incremental projection, body-frame multipliers) the
     change was 18.755 -> 18.457 cm/s (1.6 %, runs to 0.6 s); with today's default (surface markers, 2
-    coupling iterations, rotational projection; docs/scheme.md, section 9) it is 17.629 -> 17.800 cm/s
-    (+0.97 %, steady part of runs to 0.9 s; +2.1 % at t = 0.6 s).
+    coupling iterations, rotational projection; docs/scheme.md, section 11) docs/results (74084d6)
+    gives 17.614 / 17.801 / 17.943 cm/s at dt_max and CFL / 1, 2, 4 (+1.06 %, then +0.80 %; observed
+    order 0.41, extrapolated 18.38 cm/s, time band 5.5 %); the steady window still drifts 3.9 %.
 domain:
   size_cm: [1.8, 0.8, 3.6]
   boundaries: [wall, periodic, periodic]

@@ -30,7 +30,9 @@ notes:
     2.5e-4 s: observed order 0.99), and the value extrapolated to dt -> 0 is 4.00 cm/s. For
     time-accurate numbers set dlm.dt_max_s smaller (cost grows as 1/dt). With the grid scheme of a7dcbc8 (incremental projection, body-frame multipliers) the
     change was 4.561 -> 4.347 cm/s (4.9 %); with today's default (surface markers, 2 coupling
-    iterations, rotational projection; docs/scheme.md, section 9) it is 3.9523 -> 3.9605 cm/s (+0.21 %).
+    iterations, rotational projection; docs/scheme.md, section 11) docs/results (74084d6) gives 3.952 /
+    3.960 / 3.964 cm/s at dt_max and CFL / 1, 2, 4 (+0.21 %, then +0.09 %; observed order 1.28,
+    extrapolated 3.967 cm/s, time band 0.47 %).
 domain:
   size_cm: [1.8, 0.8, 3.6]
   boundaries: [wall, periodic, periodic]
