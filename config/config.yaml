@@ -110,16 +110,16 @@ profiles:
       dlm:
         # d/h = 4, 8, 12, 16; the repulsion range stays 0.0375 cm (range_h = 1.5 x 0.025 cm / h); A, B, C, D
         # and F cannot run at d/h = 4 under the thesis's repulsion (second_resolution above): A and F have
-        # d/h = 8, 12, 16. The estimate uses the finest three. d/h 12 (after docs/results of 74084d6, which
-        # has 4, 8, 16) gives A and F an observed order (docs/convergence.md)
+        # d/h = 8, 12, 16, B, C, D d/h = 8, 12 (two levels; d/h 16 would take 3-4 h each). The estimate uses
+        # the finest three. d/h 12 (after docs/results of 74084d6, which has 4, 8, 16) gives A and F an
+        # observed order and B, C, D a space band (docs/convergence.md)
         space:
           formal_order: 2
-          cases: [A, A-duct, E, F, G]
           levels:
             - {name: dlm-res2, cases: [A-duct, E, G]}
             - {name: dlm}
             - {name: dlm-h12, set: {dlm.h_cm: 0.016666666666666666, dlm.collision.range_h: 2.25}}
-            - {name: dlm-h16, set: {dlm.h_cm: 0.0125, dlm.collision.range_h: 3.0}}
+            - {name: dlm-h16, set: {dlm.h_cm: 0.0125, dlm.collision.range_h: 3.0}, cases: [A, A-duct, E, F, G]}
         # dt_max and CFL / 1, / 2, / 4
         time:
           formal_order: 1
