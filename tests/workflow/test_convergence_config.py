@@ -76,7 +76,8 @@ def test_full_levels_plan_d_h_12_for_every_case_and_d_h_16_for_the_configured_on
         assert f"results/dlm-h12/{case}/slug.csv" in out
     for case in ("A", "E", "F"):
         assert f"results/dlm-h16/{case}/slug.csv" in out
-    assert "results/dlm-h16/B/" not in out and "results/dlm-h16/C/" not in out
+    for case in ("B", "C", "D"):
+        assert f"results/dlm-h16/{case}/" not in out
 
 
 @pytest.mark.workflow
