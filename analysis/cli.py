@@ -7,7 +7,7 @@
   walls   PLANE_RUN DUCT_RUN --png --csv --md   side-wall effect (A against A-duct)
   publish RESULTS DEST --profile P              copy the small outputs for committing (docs/results)
   compare TEST_RUN REF_RUN OUTDIR [--test2 RUN --order-test P] [--ref2 RUN --order-ref P]
-          [--test-dt2 RUN --order-test-dt Q] [--bands-test CSV] [--bands-ref CSV]
+          [--bands BANDS_CSV] [--bands-test CSV] [--bands-ref CSV]
                                                 dlm vs cfddem for one case (analysis.crossval)
   convergence --results RES (--spec JSON | --config CFG [--profile P] [--available-only])
               --convergence-csv C --bands-csv B --trajectories DIR
@@ -88,12 +88,12 @@ def _index(a):
 
 def _compare(a):
     from .crossval import write_comparison
+    from .levels import load_bands
     from .runs import load_run
-    orders = {k: v for k, v in (("test", a.order_test), ("ref", a.order_ref), ("test_dt", a.order_test_dt))
-              if v is not None}
+    orders = {k: v for k, v in (("test", a.order_test), ("ref", a.order_ref)) if v is not None}
     write_comparison(load_run(a.test), load_run(a.ref), a.outdir,
                      load_run(a.test2) if a.test2 else None, load_run(a.ref2) if a.ref2 else None, orders,
-                     load_run(a.test_dt2) if a.test_dt2 else None,
+                     load_bands(a.bands) if a.bands else None,
                      trajectory_bands={"test": a.bands_test, "ref": a.bands_ref})
 
 
@@ -146,8 +146,7 @@ def main(argv=None):
     p.add_argument("--test2"); p.add_argument("--ref2")
     p.add_argument("--order-test", type=float, help="assumed order of the test run's error in h")
     p.add_argument("--order-ref", type=float, help="assumed order of the reference run's error in h")
-    p.add_argument("--test-dt2", help="the test case run with a second time-step limit")
-    p.add_argument("--order-test-dt", type=float, help="assumed order of the test run's error in dt")
+    p.add_argument("--bands", help="bands.csv of the convergence study: each run's steady-speed band where it has it")
     p.add_argument("--bands-test", help="trajectory bands of the test run (convergence/<sim>/<case>.csv)")
     p.add_argument("--bands-ref", help="trajectory bands of the reference run, shaded in overlay.png")
     p.set_defaults(f=_compare)

@@ -7,13 +7,14 @@ Outputs of ``write_comparison`` (rule ``compare``):
   compare.json   trajectory differences (analysis.compare.trajectory_differences, RMS and max |test - ref|
                  on the common time grid, normalised by the range of the reference trajectory), slug
                  comparison (steady speed ratio, time-to-90 % difference, rise/fall of the centre of mass)
-                 and, where a second resolution was run, each method's Richardson band on the steady slug
-                 speed and whether the two agree within the combined band (sum of the bands)
+                 and each method's band on the steady slug speed where it has one (below), and whether
+                 the two agree within the combined band (sum of the bands)
   compare.csv    one row with the headline numbers of compare.json
-Uncertainty: two levels, so an *assumed* order (config second_resolution.<sim>.order) and Roache's
-safety factor 3 (analysis.compare.uncertainty).  Where the test run also has a second time-step limit
-(config second_time_step, run dir dlm-dt2), its band in time (levels = mean time steps of the two runs,
-assumed order in dt) is added to the band in space: band = band_space + band_time (both bounds).
+Uncertainty: where ``bands`` (the convergence study's bands.csv, analysis.levels) has the steady
+slug speed of a run, with its production value equal to the run's, each method's band is that combined
+band (Celik GCI per axis, space and time, root-sum-square); else, where a second resolution was run, a
+two-level band with an *assumed* order (config second_resolution.<sim>.order) and Roache's safety
+factor 3 (analysis.compare.uncertainty).
 The test run's contact model (dlm.collision.model: thesis repulsion or the matched Hertz law) is
 recorded, so that the report can set the thesis-repulsion and matched-contact comparisons side by side.
 """
@@ -35,6 +36,7 @@ from slugflow.runio import atomic_write_text  # noqa: E402
 
 from .compare import SAFETY_ASSUMED, agree_within_bands, richardson, slug_comparison, trajectory_differences  # noqa: E402
 from .figures import DPI, fig_snapshots, snapshot_times  # noqa: E402
+from .levels import COMBINED  # noqa: E402
 from .metrics import run_metrics  # noqa: E402
 
 OVERLAY_COLUMNS = [("com_x_cm", "x of COM (cm)"), ("com_y_cm", "y of COM (cm)"), ("com_z_cm", "z of COM (cm)"),
@@ -52,14 +54,6 @@ def spacing_cm(run) -> float:
             raise KeyError(f"{run.path}: run.json has no grid_spacing_cm (needed for a band in space)")
         return float(np.prod(h) ** (1 / 3))
     return float(case["dlm"]["h_cm"])
-
-
-def mean_dt_s(run) -> float:
-    """Mean time step of a run [s] (run.json dt_s.mean; dlm)."""
-    try:
-        return float(run.info["dt_s"]["mean"])
-    except (KeyError, TypeError):
-        raise KeyError(f"{run.path}: run.json has no dt_s.mean (needed for a band in time)") from None
 
 
 def contact_model(run) -> str:
@@ -131,15 +125,42 @@ def fig_snapshots_side_by_side(test, ref, path):
     plt.close(fig)
 
 
-def comparison(test, ref, test2=None, ref2=None, orders=None, test_dt2=None) -> dict:
-    """orders: {"test": p, "ref": p, "test_dt": q}, the assumed orders of the methods in the grid
-    spacing (needed with test2/ref2) and of the test method in the time step (needed with test_dt2)."""
+def convergence_band(bands, run):
+    """The combined band of run's steady slug speed from bands.csv (with its space and time parts), or
+    None when bands.csv has no such row or its production value is not this run's (bands of other runs
+    never attach, as in analysis.levels.claim_band)."""
+    if bands is None or bands.empty:
+        return None
+    value = run_metrics(run)["slug_speed_steady_cm_s"]
+    own = bands[(bands["simulator"] == run.simulator) & (bands["case"] == run.name)
+                & (bands["quantity"] == "slug_speed_steady_cm_s")]
+    axis = {r.axis: r for r in own.itertuples()}
+    comb = axis.get(COMBINED)
+    if comb is None or not math.isfinite(comb.band_abs) or not math.isclose(
+            comb.value_production, value, rel_tol=1e-6, abs_tol=1e-12):
+        return None
+    part = lambda a: float(axis[a].band_production_abs) if a in axis else math.nan
+    space = axis.get("space")
+    return {"value": value, "band": float(comb.band_abs), "source": "convergence levels",
+            "convergence": comb.convergence, "levels": comb.levels,
+            "order": float(space.order_used) if space is not None else math.nan,
+            "band_space": part("space"), "band_time": part("time"),
+            **({"time": {"extrapolated": float(axis["time"].value_extrapolated)}} if "time" in axis else {})}
+
+
+def comparison(test, ref, test2=None, ref2=None, orders=None, bands=None) -> dict:
+    """orders: {"test": p, "ref": p}, the assumed orders of the methods in the grid spacing (needed with
+    test2/ref2 for a run that bands, the convergence study's bands.csv as a DataFrame, does not cover)."""
     orders = orders or {}
     out = {"case": test.name, "test": test.simulator, "ref": ref.simulator, "scale": SCALE,
            "test_contact": contact_model(test), "ref_contact": contact_model(ref),
            "trajectories": trajectory_differences(test.slug, ref.slug, scale=SCALE),
            "slug": slug_comparison(test.slug, ref.slug, test.case), "bands": {}}
     for role, main, second in (("test", test, test2), ("ref", ref, ref2)):
+        conv = convergence_band(bands, main)
+        if conv is not None:
+            out["bands"][main.simulator] = conv
+            continue
         if second is None:
             continue
         order = orders.get(role)
@@ -148,21 +169,6 @@ def comparison(test, ref, test2=None, ref2=None, orders=None, test_dt2=None) -> 
         out["bands"][main.simulator] = band_two_levels(
             run_metrics(main)["slug_speed_steady_cm_s"], spacing_cm(main),
             run_metrics(second)["slug_speed_steady_cm_s"], spacing_cm(second), float(order))
-    if test_dt2 is not None:
-        order = orders.get("test_dt")
-        if order is None:
-            raise KeyError(f"assumed order in the time step of the test run ({test.simulator}): missing")
-        f_main = run_metrics(test)["slug_speed_steady_cm_s"]
-        t_band = band_two_levels(f_main, mean_dt_s(test), run_metrics(test_dt2)["slug_speed_steady_cm_s"],
-                                 mean_dt_s(test_dt2), float(order))
-        t_band = {k.replace("spacing_cm", "dt_s"): v for k, v in t_band.items()}
-        space = out["bands"].get(test.simulator)
-        if space is None:
-            out["bands"][test.simulator] = dict(t_band, band_space=math.nan, band_time=t_band["band"],
-                                                time=t_band)
-        else:
-            space.update(band_space=space["band"], band_time=t_band["band"], time=t_band,
-                         band=space["band"] + t_band["band"])
     b = out["bands"]
     if test.simulator in b and ref.simulator in b:
         out["agreement"] = agree_within_bands(b[test.simulator]["value"], b[test.simulator]["band"],
@@ -196,12 +202,13 @@ def summary_row(c: dict) -> dict:
     return row
 
 
-def write_comparison(test, ref, outdir, test2=None, ref2=None, orders=None, test_dt2=None,
+def write_comparison(test, ref, outdir, test2=None, ref2=None, orders=None, bands=None,
                      trajectory_bands=None) -> dict:
-    """trajectory_bands: {"test": CSV path or None, "ref": ...} shaded in overlay.png."""
+    """bands: the convergence study's bands.csv (DataFrame) or None; trajectory_bands: {"test": CSV path
+    or None, "ref": ...} shaded in overlay.png."""
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
-    c = comparison(test, ref, test2, ref2, orders, test_dt2)
+    c = comparison(test, ref, test2, ref2, orders, bands)
     bands = {role: pd.read_csv(p) for role, p in (trajectory_bands or {}).items() if p and Path(p).exists()}
     c["trajectory_bands"] = {role: str(p) for role, p in (trajectory_bands or {}).items() if p and role in bands}
     fig_overlay(test, ref, outdir / "overlay.png", bands)

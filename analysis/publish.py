@@ -9,8 +9,11 @@ from __future__ import annotations
 
 import json
 import shutil
+import subprocess
 import time
 from pathlib import Path
+
+from slugflow.runio import git_revision
 
 SMALL = ("*.csv", "*.md", "*.html", "*.json", "*.png")
 SKIP_NAMES = {"checkpoint.npz"}
@@ -34,6 +37,25 @@ def _keep_convergence(results: Path, dest: Path):
         elif src.exists():
             shutil.copy2(src, keep / name)
     return keep
+
+
+# the code that makes a run's numbers: when only other code changed between the runs' revision and the
+# analysis', the runs are what the analysis revision would make
+SIMULATOR_CODE = ("dlm", "cfddem", "slugflow")
+
+
+def analysis_line(revision: str, repo: Path | None = None) -> str:
+    """README line naming the revision of the analysis (this checkout) beside the runs' `revision`, and
+    whether the simulators' code differs between the two (git diff of SIMULATOR_CODE)."""
+    here = git_revision(repo)
+    what = "The analysis (metrics, figures, comparisons, bands, claims, report)"
+    if here.split("-")[0] == revision:
+        return f"{what} ran at the same revision.\n"
+    diff = subprocess.run(["git", "diff", "--quiet", revision, here.split("-")[0], "--", *SIMULATOR_CODE],
+                          cwd=repo or Path(__file__).parent, capture_output=True)
+    same = {0: "the same as", 1: "not the same as"}.get(diff.returncode, "not comparable with")
+    return (f"{what} ran at git revision `{here}`; the simulators' code ({', '.join(f'{d}/' for d in SIMULATOR_CODE)}) "
+            f"there is {same} at `{revision}`.\n")
 
 
 class PublishError(ValueError):
@@ -115,6 +137,7 @@ def publish(results: Path, dest: Path, profile: str) -> list[Path]:
     total = sum(r[3] or 0 for r in runs)
     lines = [f"# Results of the `{profile}` profile\n",
              f"Every run below comes from git revision `{revision}` (clean).\n",
+             analysis_line(revision),
              f"Published {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())} from `{results}` by "
              "`snakemake --cores 2 publish`. The report: [report.md](report.md) (or [report.html](report.html)); "
              "[index.html](index.html) (or [index.md](index.md)) shows every figure with the summary and claims "

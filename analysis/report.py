@@ -190,20 +190,21 @@ def contact_decomposition(main: pd.DataFrame, hertz: pd.DataFrame, bands: pd.Dat
 
 
 def band_assumptions(compare_csvs) -> list[str]:
-    seen, in_time = {}, {}
+    seen, levels = {}, {}
     for p in compare_csvs:
         j = Path(p).with_name("compare.json")
         if j.exists():
-            for sim, b in json.loads(j.read_text())["bands"].items():
-                if "spacing_cm" in b:
-                    seen.setdefault(sim, (b["order"], b["ratio"], b["safety"]))
-                if "time" in b:
-                    t = b["time"]
-                    in_time.setdefault(sim, (t["order"], t["ratio"], t["safety"]))
+            c = json.loads(j.read_text())
+            for sim, b in c["bands"].items():
+                if b.get("source") == "convergence levels":
+                    levels.setdefault(sim, set()).add(c["case"])
+                    continue
+                seen.setdefault(sim, (b["order"], b["ratio"], b["safety"]))
     lines = [f"- {sim}: assumed order {o:g} in the grid spacing, spacing ratio {r:.3g}, safety factor {s:g} "
              "(Roache, two levels)" for sim, (o, r, s) in seen.items()]
-    lines += [f"- {sim}, band in time: assumed order {o:g} in dt, time-step ratio {r:.3g}, safety factor {s:g}; "
-              "added to the band in space" for sim, (o, r, s) in in_time.items()]
+    if levels:
+        lines.append("- from the convergence levels (bands.csv): " + ", ".join(
+            f"{sim} {', '.join(sorted(cases))}" for sim, cases in levels.items()))
     return lines
 
 
@@ -239,13 +240,12 @@ def write_report(out, results, profile, readme, compare_csvs, claims_csv, figure
                   "method, their ratio dlm/cfddem, the difference in time to 90 % of the steady speed, the "
                   "difference in the final rise (+) or fall (−) of the centre of mass, RMS and maximum "
                   "differences of the trajectories divided by the range of the cfddem trajectory, and each "
-                  "method's Richardson band on its steady speed (from its second resolution, plus for dlm the "
-                  "band in time from its second time-step limit where run, also shown alone; empty where none "
-                  "was run); *agree* = |difference| ≤ sum of the two bands; `steady_speed_dlm_dt0_cm_s` is dlm's speed "
-                  "extrapolated to dt → 0 from its two time steps (first order). dlm uses the thesis's repulsion "
-                  "(eqs 12–13), cfddem LIGGGHTS's Hertz–Mindlin. These bands are the comparison's own two-level "
-                  "estimates (space + time summed); the bands from the convergence levels, which the verdicts and "
-                  "the conclusion use, follow in the next subsection.\n")
+                  "method's band on its steady speed: the combined band of the convergence levels (next "
+                  "subsection) where bands.csv holds the run (its production value equal to the run's), with "
+                  "dlm's part in time also shown alone, else a two-level Richardson band from a second "
+                  "resolution, else empty; *agree* = |difference| ≤ sum of the two bands; "
+                  "`steady_speed_dlm_dt0_cm_s` is dlm's speed extrapolated to dt → 0 by the time levels. dlm uses "
+                  "the thesis's repulsion (eqs 12–13), cfddem LIGGGHTS's Hertz–Mindlin.\n")
         md.append(md_table(cmp.drop(columns=["test", "ref"])) + "\n")
         bands_png = Path(main_csvs[0]).parent.parent / "bands.png"
         md.append(f"![steady slug speeds with Richardson bands]({rel(bands_png)})\n")

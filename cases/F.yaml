@@ -32,7 +32,7 @@ notes:
     t = 0.804 s and the run stops; with CFL 0.2 it runs to 1 s (smallest gap -0.0100 cm, steady
     7.705 cm/s; 7.705 with dt_max 5e-4 s too, since CFL 0.2 sets 2432 of its 2678 steps). So F runs
     at CFL 0.2 (dlm.cfl below), and its second time step is the convergence level dt / 4 (dt_max
-    2.5e-4 s, CFL 0.1), not second_time_step (config/config.yaml).
+    2.5e-4 s, CFL 0.1), not the level dt / 2 (dlm-dt2 in config/config.yaml), whose step is nearly its own.
 domain:
   size_cm: [1.8, 0.8, 3.6]
   boundaries: [wall, periodic, periodic]

@@ -48,14 +48,6 @@ profiles:
       dlm: {order: 2, set: {dlm.h_cm: 0.05, dlm.collision.range_h: 0.75}}
       # cfddem at every case (B, C, D too: their band serves the matched-contact comparison)
       cfddem: {order: 1, set: {cfddem.cell_size_cm: 0.3}, cases: [A, A-duct, B, C, D, E, F, G]}
-    # a second time-step limit of dlm (dt_max and CFL halved) at the profile's grid, for a band in time
-    # added to the band in space (runs into <results>/dlm-dt2/<case>/); order: assumed order in dt, 1
-    # (Marchuk-Yanenko operator splitting, thesis §4.6)
-    # F is left out: it runs at CFL 0.2 already (cases/F.yaml), so its second step is dt / 4 (convergence)
-    second_time_step:
-      cases: [A, A-duct, B, C, D, E, G]
-      order: 1
-      set: {dlm.dt_max_s: 5.0e-4, dlm.cfl: 0.2}
     # dlm with the CFD-DEM reference's contact law (Hertz + restitution damping + Coulomb friction from the
     # case's contact: section) in place of the thesis's repulsion; runs into <results>/dlm-hertz/<case>/,
     # compared with cfddem in <results>/compare-hertz/<case>/; second_resolution_cases also run with it at
@@ -102,9 +94,10 @@ profiles:
         cfddem: {order: 1, set: {cfddem.cell_size_cm: 0.3}}
     # convergence levels (docs/convergence.md): per simulator and axis the run directories of its levels;
     # a level with `set` runs into <results>/<name>/<case>/ (rule level_run), one without is a run made by
-    # another rule (production <sim>, <sim>-res2, dlm-dt2). formal_order: the order assumed with two levels
-    # and the cap on an observed one. Not in the default target: `make convergence` (time in
-    # docs/convergence.md); until then the claims and report use the committed docs/results/bands.csv.
+    # another rule (production <sim>, <sim>-res2). formal_order: the order assumed with two levels
+    # and the cap on an observed one. Not in the default target (make figures' time budget): `make
+    # convergence` (time in docs/convergence.md); until then the claims, the dlm-cfddem comparisons and the
+    # report use the committed docs/results/bands.csv where its production values are those of the runs.
     convergence:
       default_target: false
       dlm:
@@ -120,12 +113,14 @@ profiles:
             - {name: dlm}
             - {name: dlm-h12, set: {dlm.h_cm: 0.016666666666666666, dlm.collision.range_h: 2.25}}
             - {name: dlm-h16, set: {dlm.h_cm: 0.0125, dlm.collision.range_h: 3.0}, cases: [A, A-duct, E, F, G]}
-        # dt_max and CFL / 1, / 2, / 4
+        # dt_max and CFL / 1, / 2, / 4 (Marchuk-Yanenko operator splitting, thesis section 4.6: order 1).
+        # F runs at CFL 0.2 already (cases/F.yaml), so the dt / 2 settings would barely change its step:
+        # F has dt / 1 and / 4
         time:
           formal_order: 1
           levels:
             - {name: dlm}
-            - {name: dlm-dt2, cases: [A, A-duct, B, C, D, E, G]}     # F: second_time_step above
+            - {name: dlm-dt2, set: {dlm.dt_max_s: 5.0e-4, dlm.cfl: 0.2}, cases: [A, A-duct, B, C, D, E, G]}
             - {name: dlm-dt4, set: {dlm.dt_max_s: 2.5e-4, dlm.cfl: 0.1}}
       cfddem:
         # cells 0.3, 0.2, 0.14, 0.1 cm at the fixed smoothing length cfddem.smoothing_length_cm (0.5 cm);
@@ -175,10 +170,6 @@ profiles:
       cases: [A]
       dlm: {order: 2, set: {dlm.h_cm: 0.1, dlm.collision.range_h: 0.375}}
       cfddem: {order: 1, set: {cfddem.cell_size_cm: 0.3}}
-    second_time_step:
-      cases: [A]
-      order: 1
-      set: {dlm.dt_max_s: 5.0e-4, dlm.cfl: 0.2}
     matched_contact:
       cases: [A]
       set: {dlm.collision.model: hertz}
@@ -221,7 +212,7 @@ profiles:
           cases: [A]
           levels:
             - {name: dlm}
-            - {name: dlm-dt2}
+            - {name: dlm-dt2, set: {dlm.dt_max_s: 5.0e-4, dlm.cfl: 0.2}}
             - {name: dlm-dt4, set: {dlm.dt_max_s: 2.5e-4, dlm.cfl: 0.1}}
       cfddem:
         space:

@@ -18,5 +18,5 @@ profiles:
         time:
           levels:
             - {name: dlm}
-            - {name: dlm-dt2, cases: [A, A-duct, B, C, D, E, G]}
+            - {name: dlm-dt2, set: {dlm.dt_max_s: 5.0e-4, dlm.cfl: 0.2}, cases: [A, A-duct, B, C, D, E, G]}
             - {name: dlm-dt4, set: {dlm.dt_max_s: 2.5e-4, dlm.cfl: 0.1}, cases: [A, A-duct, E, F, G]}

@@ -63,15 +63,6 @@ properties:
               items: {type: string}
             dlm: {$ref: "#/$defs/level"}
             cfddem: {$ref: "#/$defs/level"}
-        second_time_step:
-          type: object
-          description: dlm with a second time-step limit, run into <results>/dlm-dt2/<case>/
-          additionalProperties: false
-          required: [order, set]
-          properties:
-            cases: {type: array, items: {type: string}, description: cases run (default every case)}
-            order: {type: number, exclusiveMinimum: 0, description: assumed order of the error in dt}
-            set: {$ref: "#/$defs/set", minProperties: 1}
         matched_contact:
           type: object
           description: dlm with the CFD-DEM contact law, run into <results>/dlm-hertz/<case>/

@@ -229,3 +229,28 @@ def test_claim_one_separates_bottom_lift_from_top_lift():
     m["A"]["layer_up_change_cm"] = [0.01, -0.05, -0.06]     # bottom hardly moves, top settles
     rows = [r for r in claims.evaluate(m) if r["cases"] == "A"]
     assert [r["holds"] for r in rows] == ["yes", "yes", "no"]
+
+
+def test_publish_names_the_analysis_revision_and_whether_the_simulators_changed(tmp_path):
+    """In a scratch repository: runs of commit 1, analysis at commit 2 (docs changed only: the same
+    simulators' code) and at commit 3 (dlm changed)."""
+    import subprocess
+    from analysis.publish import analysis_line
+    repo = tmp_path / "repo"
+    (repo / "dlm").mkdir(parents=True)
+    git = lambda *a: subprocess.run(["git", "-c", "user.name=t", "-c", "user.email=t@t", *a], cwd=repo,
+                                    check=True, capture_output=True, text=True).stdout.strip()
+    git("init", "-q")
+    revs = []
+    for path, text in (("dlm/step.py", "a = 1\n"), ("notes.md", "docs\n"), ("dlm/step.py", "a = 2\n")):
+        (repo / path).write_text(text)
+        git("add", "-A")
+        git("commit", "-qm", path)
+        revs.append(git("rev-parse", "--short=12", "HEAD"))
+    git("checkout", "-q", revs[0])
+    assert "ran at the same revision" in analysis_line(revs[0], repo)
+    git("checkout", "-q", revs[1])
+    assert f"ran at git revision `{revs[1]}`" in analysis_line(revs[0], repo)
+    assert f"is the same as at `{revs[0]}`" in analysis_line(revs[0], repo)
+    git("checkout", "-q", revs[2])
+    assert f"is not the same as at `{revs[0]}`" in analysis_line(revs[0], repo)

@@ -178,11 +178,13 @@ def test_comparison_of_synthetic_runs_returns_the_known_ratio_and_band(tmp_path)
         assert (tmp_path / "out" / f).read_bytes()[:4] == b"\x89PNG"
 
 
-def test_band_in_time_adds_to_the_band_in_space(tmp_path):
-    """A second time-step limit (dt halved) whose run is 1.1x faster: with order 1 in dt the error of
-    the (coarser) main run is 2^1 |f - f_dt2| / (2^1 - 1), band in time 3x that; total = space + time; the
-    contact models of both runs are recorded."""
+def test_bands_csv_replaces_the_two_level_band_only_for_the_runs_it_holds(tmp_path):
+    """Where bands.csv (convergence levels) has a run's steady speed at the run's own production value,
+    the comparison takes its combined band, with the space and time parts and the time axis' extrapolation;
+    a row whose production value is another run's (an older scheme) does not attach, so the run keeps its
+    two-level band, or none; the contact models of both runs are recorded."""
     from analysis.crossval import write_comparison
+    from analysis.metrics import run_metrics
     from analysis.runs import load_run
     from analysis.synthetic import write_run
     from slugflow.case import load_case
@@ -192,24 +194,33 @@ def test_band_in_time_adds_to_the_band_in_space(tmp_path):
               simulator="cfddem")
     write_run(tmp_path / "dlm2", load_case("cases/A.yaml", over + ["dlm.h_cm=0.1"]),
               layer_speeds=(2.4, 4.8, 7.2), tau=0.003, simulator="dlm")
-    write_run(tmp_path / "dt2", load_case("cases/A.yaml", over + ["dlm.dt_max_s=0.0005"]),
-              layer_speeds=(2.2, 4.4, 6.6), tau=0.003, simulator="dlm")
-    runs = {k: load_run(tmp_path / k) for k in ("dlm", "cfd", "dlm2", "dt2")}
-    c = write_comparison(runs["dlm"], runs["cfd"], tmp_path / "out", test2=runs["dlm2"],
-                         orders={"test": 2, "test_dt": 1}, test_dt2=runs["dt2"])
+    runs = {k: load_run(tmp_path / k) for k in ("dlm", "cfd", "dlm2")}
+    u, v = (run_metrics(runs[k])["slug_speed_steady_cm_s"] for k in ("dlm", "cfd"))
+    row = lambda sim, axis, prod, band, extra=None, order=float("nan"): dict(
+        simulator=sim, case="A", quantity="slug_speed_steady_cm_s", axis=axis, value_production=prod,
+        band_abs=band, band_production_abs=band, value_extrapolated=extra if extra is not None else prod,
+        order_used=order, convergence="monotone", levels="space 3, time 3")
+    bands = pd.DataFrame([row("dlm", "space", u, 0.3, order=2.0), row("dlm", "time", u, 0.4, extra=1.05 * u),
+                          row("dlm", "combined", u, 0.5),
+                          row("cfddem", "combined", 1.01 * v, 0.7)])      # another run's value: not v's
+    c = write_comparison(runs["dlm"], runs["cfd"], tmp_path / "out", test2=runs["dlm2"], orders={"test": 2},
+                         bands=bands)
     b = c["bands"]["dlm"]
-    u = b["value"]
-    assert b["band_space"] == pytest.approx(3 * 0.2 * u / 3, rel=1e-6)
-    assert b["band_time"] == pytest.approx(3 * 2 * 0.1 * u / 1, rel=1e-6)
-    assert b["band"] == pytest.approx(b["band_space"] + b["band_time"], rel=1e-12)
-    assert b["time"]["ratio"] == pytest.approx(2.0) and b["time"]["order"] == 1
+    assert (b["source"], b["band"], b["band_space"], b["band_time"], b["order"]) == (
+        "convergence levels", 0.5, 0.3, 0.4, 2.0)
+    assert "cfddem" not in c["bands"] and "agreement" not in c        # its row is not this run's
     assert c["test_contact"] == "thesis" and c["ref_contact"] == "liggghts"
-    row = pd.read_csv(tmp_path / "out" / "compare.csv", keep_default_na=False)
-    assert float(row["band_dlm_time_cm_s"].iloc[0]) == pytest.approx(b["band_time"], rel=1e-9)
-    # order 1, ratio 2: f(dt -> 0) = 2 f(dt/2) - f(dt)
-    assert float(row["steady_speed_dlm_dt0_cm_s"].iloc[0]) == pytest.approx(2 * 1.1 * u - u, rel=1e-6)
-    with pytest.raises(KeyError, match="order in the time step"):
-        write_comparison(runs["dlm"], runs["cfd"], tmp_path / "out2", test_dt2=runs["dt2"])
+    out = pd.read_csv(tmp_path / "out" / "compare.csv", keep_default_na=False)
+    assert float(out["band_dlm_time_cm_s"].iloc[0]) == pytest.approx(0.4)
+    assert float(out["steady_speed_dlm_dt0_cm_s"].iloc[0]) == pytest.approx(1.05 * u)
+    # the other way round: dlm's row is an older run's, so dlm keeps its two-level band; cfddem's matches
+    bands = pd.DataFrame([row("dlm", "combined", 0.9 * u, 0.5), row("cfddem", "combined", v, 0.7)])
+    c = write_comparison(runs["dlm"], runs["cfd"], tmp_path / "out2", test2=runs["dlm2"], orders={"test": 2},
+                         bands=bands)
+    assert c["bands"]["dlm"]["order_source"] == "assumed"
+    assert c["bands"]["dlm"]["band"] == pytest.approx(3 * 0.2 * u / 3, rel=1e-6)
+    assert c["bands"]["cfddem"]["band"] == 0.7
+    assert c["agreement"]["combined_band"] == pytest.approx(0.7 + c["bands"]["dlm"]["band"])
 
 
 def test_contact_decomposition_splits_the_difference():

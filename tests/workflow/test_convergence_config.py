@@ -19,7 +19,7 @@ def _with_levels(repo, levels):
 @pytest.mark.parametrize("levels, axis, message", [
     ([{"name": "dlm-res2"}, {"name": "dlm-h8", "set": {"dlm.h_cm": 0.025}}], "space",
      "the production run dlm must be one of the levels"),
-    ([{"name": "dlm"}, {"name": "dlm-dt2", "set": {"dlm.h_cm": 0.025}}], "space", "a level with `set` needs a name"),
+    ([{"name": "dlm"}, {"name": "dlm-hertz", "set": {"dlm.h_cm": 0.025}}], "space", "a level with `set` needs a name"),
     ([{"name": "dlm"}, {"name": "dlm-h8"}], "space", "no rule of this profile makes dlm-h8/A"),
     # the time axis defines dlm-dt4 again, with its own `set`
     ([{"name": "dlm"}, {"name": "dlm-dt4", "set": {"dlm.h_cm": 0.025}}], "time", "defined twice with different `set`"),

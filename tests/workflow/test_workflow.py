@@ -56,13 +56,12 @@ def test_dry_run_plans_every_step(profile, prefix, tmp_path):
     n, ns = len(CASES), len(SIMULATORS)
     res2 = CONFIG["profiles"][profile].get("second_resolution", {})
     prof = CONFIG["profiles"][profile]
-    n_dt2 = len(prof["second_time_step"].get("cases", CASES)) if "second_time_step" in prof else 0
     n_hz = len(prof["matched_contact"].get("cases", CASES)) if "matched_contact" in prof else 0
     n_hz2 = len(prof["matched_contact"].get("second_resolution_cases", [])) if "matched_contact" in prof else 0
     planned = [("metrics", n * ns), ("figures", n * ns), ("summary", 1), ("claims", 1), ("walls", ns),
                ("index", 1), ("report", 1)]
     level_n = {s: len(res2[s].get("cases", res2.get("cases", CASES))) for s in SIMULATORS if s in res2}
-    planned += [(f"{s}_run", n + level_n.get(s, 0) + (n_dt2 + n_hz + n_hz2 if s == "dlm" else 0))
+    planned += [(f"{s}_run", n + level_n.get(s, 0) + (n_hz + n_hz2 if s == "dlm" else 0))
                 for s in SIMULATORS]
     if {"dlm", "cfddem"} <= set(SIMULATORS):
         planned.append(("compare", n + n_hz))
@@ -77,8 +76,8 @@ def test_dry_run_plans_every_step(profile, prefix, tmp_path):
     assert f"{prefix}/report.md" in out
     if "dlm" in res2:
         assert f"{prefix}/dlm-res2/{res2.get('cases', CASES)[0]}/slug.csv" in out
-    if n_dt2:
-        assert f"{prefix}/dlm-dt2/{prof['second_time_step'].get('cases', CASES)[0]}/slug.csv" in out
+    # the time levels are convergence levels: in the default target only where those are (smoke)
+    assert (f"{prefix}/dlm-dt2/A/slug.csv" in out) == bool(conv.get("default_target"))
     if n_hz:
         case = prof["matched_contact"].get("cases", CASES)[0]
         assert f"{prefix}/dlm-hertz/{case}/slug.csv" in out and f"{prefix}/compare-hertz/{case}/compare.csv" in out
@@ -157,8 +156,7 @@ def check_smoke_outputs(repo: Path, simulator_label: str):
                 assert (res / "compare" / case / f).stat().st_size > 0
             assert f"compare/{case}/overlay.png" in report
         table = pd.read_csv(res / "compare" / "A" / "compare.csv", keep_default_na=False)
-        assert table["agree_within_band"].iloc[0] in ("yes", "no")    # case A has a second resolution
-        assert float(table[f"band_{simulator_label}_time_cm_s"].iloc[0]) >= 0   # ... and a second time step
+        assert table["agree_within_band"].iloc[0] in ("yes", "no")    # case A has bands of both methods
         assert table["contact"].iloc[0] == "thesis vs liggghts"
         shaded = json.loads((res / "compare" / "A" / "compare.json").read_text())["trajectory_bands"]
         assert set(shaded) == {"test", "ref"}        # overlay.png shades both methods' bands
@@ -179,6 +177,18 @@ def check_smoke_outputs(repo: Path, simulator_label: str):
     assert set(comb["simulator"]) == {"dlm"} | ({"cfddem"} if "cfddem" in SIMULATORS else set())
     assert (comb["band_abs"] >= 0).all() and set(bands["convergence"]) <= {
         "monotone", "oscillatory", "divergent", "unobserved", "single level", "alternatives"}
+    if {"dlm", "cfddem"} <= set(SIMULATORS):
+        # case A's comparison takes each run's combined band from bands.csv where it holds the run; the
+        # synthetic stand-in's run is not the one bands.csv has (simulator "dlm"): it keeps a two-level band
+        cb = json.loads((res / "compare" / "A" / "compare.json").read_text())["bands"]
+        for sim, b in cb.items():
+            row = comb[comb["simulator"] == sim]
+            if row.empty:
+                assert b["order_source"] == "assumed"
+            else:
+                assert b["source"] == "convergence levels" and b["band"] == float(row["band_abs"].iloc[0])
+        assert cb["cfddem"].get("source") == "convergence levels"
+        assert (simulator_label == "dlm") == (cb[simulator_label].get("source") == "convergence levels")
     if "cfddem" in SIMULATORS:     # model form (smoke: Beetstra drag for case A), beside the band
         mf = bands[(bands["axis"] == "model_form") & (bands["case"] == "A")
                    & (bands["quantity"] == "slug_speed_steady_cm_s")]

@@ -81,12 +81,10 @@ for _c in RES2.get("cases") or []:
 
 
 # dlm variants of the profile, each a run directory of its own beside dlm/:
-#   dlm-dt2    second_time_step: a second (halved) time-step limit, for a band in time
 #   dlm-hertz  matched_contact: the CFD-DEM reference's contact law instead of the thesis's repulsion,
 #              compared with cfddem in compare-hertz/<case>
 #   dlm-hertz-res2  the same at dlm's second resolution (matched_contact.second_resolution_cases), for
 #              the band of the matched-contact runs
-DT2 = PROF.get("second_time_step") or {}
 HERTZ = PROF.get("matched_contact") or {}
 
 
@@ -98,21 +96,20 @@ def _variant_cases(key, spec):
     return list(listed) if spec else []
 
 
-DT2_CASES = _variant_cases("second_time_step", DT2) if "dlm" in SIMULATORS else []
 HERTZ_CASES = _variant_cases("matched_contact", HERTZ) if "dlm" in SIMULATORS else []
 HERTZ2_CASES = [c for c in HERTZ.get("second_resolution_cases") or [] if c in HERTZ_CASES]
 for _c in HERTZ.get("second_resolution_cases") or []:
     if _c not in HERTZ_CASES or "dlm" not in RES2:
         raise ValueError(f"config: key 'profiles.{PROFILE}.matched_contact.second_resolution_cases' = {_c!r}: "
                          "needs the case in matched_contact.cases and a second_resolution.dlm level")
-DLM_VARIANTS = {"dlm-dt2": DT2, "dlm-hertz": HERTZ}
+DLM_VARIANTS = {"dlm-hertz": HERTZ}
 if HERTZ2_CASES:
     DLM_VARIANTS["dlm-hertz-res2"] = {"set": dict(HERTZ["set"], **RES2["dlm"]["set"])}
 
 
 def level_args(sim, rundir, case):
     """Extra `--set` arguments of a run directory: the second resolution's for <sim>-res2, the
-    variant's for dlm-dt2 and dlm-hertz."""
+    variant's for dlm-hertz and dlm-hertz-res2."""
     if rundir == sim:
         return ""
     spec = RES2[sim] if rundir == f"{sim}-res2" else DLM_VARIANTS[rundir]
@@ -125,14 +122,13 @@ def res2_dir(sim, case):
 
 
 def _run_dirs(cmp, case):
-    """(test run dir, its second resolution or None, its second time step or None, reference run dir,
-    its second resolution or None) of the comparison directory cmp (compare | compare-hertz)."""
+    """(test run dir, its second resolution or None, reference run dir, its second resolution or None)
+    of the comparison directory cmp (compare | compare-hertz)."""
     ref, ref2 = f"{RES}/cfddem/{case}", res2_dir("cfddem", case)
     if cmp == "compare-hertz":
         test2 = f"{RES}/dlm-hertz-res2/{case}" if case in HERTZ2_CASES else None
-        return f"{RES}/dlm-hertz/{case}", test2, None, ref, ref2
-    dt2 = f"{RES}/dlm-dt2/{case}" if case in DT2_CASES else None
-    return f"{RES}/dlm/{case}", res2_dir("dlm", case), dt2, ref, ref2
+        return f"{RES}/dlm-hertz/{case}", test2, ref, ref2
+    return f"{RES}/dlm/{case}", res2_dir("dlm", case), ref, ref2
 
 
 def compare_inputs(cmp, case):
@@ -140,14 +136,12 @@ def compare_inputs(cmp, case):
 
 
 def compare_args(cmp, case):
-    test, test2, dt2, ref, ref2 = _run_dirs(cmp, case)
+    test, test2, ref, ref2 = _run_dirs(cmp, case)
     args = [test, ref, f"{RES}/{cmp}/{case}"]
     if test2:
         args += ["--test2", test2, "--order-test", str(RES2["dlm"]["order"])]
     if ref2:
         args += ["--ref2", ref2, "--order-ref", str(RES2["cfddem"]["order"])]
-    if dt2:
-        args += ["--test-dt2", dt2, "--order-test-dt", str(DT2["order"])]
     return " ".join(shlex.quote(a) for a in args)
 
 

@@ -2,7 +2,7 @@
 # The profile key `convergence` lists, per simulator and axis (space | time | coupling), the run
 # directories of its levels.  A level with `set` is run by rule level_run into <results>/<name>/<case>/
 # (name = <simulator>-<suffix>; its `set` is applied after the profile's own); a level without names a
-# run directory another rule makes (the production run <simulator>, <simulator>-res2, dlm-dt2).
+# run directory another rule makes (the production run <simulator>, <simulator>-res2, dlm-hertz).
 #   level_run            one rule for every level of both simulators (the run directory {lvdir} as wildcard)
 #   convergence_tables   <results>/convergence.csv, <results>/bands.csv and the trajectory bands
 #                        <results>/convergence/<simulator>/<case>.csv of every simulator

@@ -21,12 +21,11 @@ def _other_rule_dirs(sim, case):
     if res2_dir(sim, case):
         dirs.add(f"{sim}-res2")
     if sim == "dlm":
-        dirs |= {d for d, cs in (("dlm-dt2", DT2_CASES), ("dlm-hertz", HERTZ_CASES),
-                                 ("dlm-hertz-res2", HERTZ2_CASES)) if case in cs}
+        dirs |= {d for d, cs in (("dlm-hertz", HERTZ_CASES), ("dlm-hertz-res2", HERTZ2_CASES)) if case in cs}
     return dirs
 
 
-RESERVED_DIRS = {"dlm", "cfddem", "dlm-res2", "cfddem-res2", "dlm-dt2", "dlm-hertz", "dlm-hertz-res2"}
+RESERVED_DIRS = {"dlm", "cfddem", "dlm-res2", "cfddem-res2", "dlm-hertz", "dlm-hertz-res2"}
 LEVEL_SETS = {}      # run directory name -> its `set`
 CONV_AXES = {}       # sim -> axis -> {"formal_order", "cases", "levels"[, "level_cases"]}
 for _sim in CONV_SIMS:
@@ -99,21 +98,25 @@ def conv_bands_input():
     return []
 
 
-def conv_bands_args():
-    """--bands and --bands-source for the claims and report commands."""
+def conv_bands():
+    """(path, source) of the bands.csv that the claims, the comparisons and the report use, or (None, "")."""
     if conv_bands_input():
-        src = f"{RES}/bands.csv (convergence levels of this profile)"
-        return f"--bands {shlex.quote(f'{RES}/bands.csv')} --bands-source {shlex.quote(src)}"
+        return f"{RES}/bands.csv", f"{RES}/bands.csv (convergence levels of this profile)"
     if CONV_SIMS and Path(f"{RES}/bands.csv").exists():
         # made with other levels (config/convergence-budget.yaml): used as it is, never rebuilt from here
-        src = f"{RES}/bands.csv (an earlier convergence run with fewer levels than configured; its rows name them)"
-        return f"--bands {shlex.quote(f'{RES}/bands.csv')} --bands-source {shlex.quote(src)}"
+        return (f"{RES}/bands.csv",
+                f"{RES}/bands.csv (an earlier convergence run with fewer levels than configured; its rows name them)")
     committed = f"{CONV_COMMITTED}/bands.csv"
     if PROFILE == "full" and Path(workflow.basedir, committed).exists():
-        src = (f"committed {committed} (the convergence levels were not run here: `make convergence`; "
-               "its README and notes say which runs and scheme they come from)")
-        return f"--bands {shlex.quote(committed)} --bands-source {shlex.quote(src)}"
-    return ""
+        return committed, (f"committed {committed} (the convergence levels were not run here: `make convergence`; "
+                           "its README and notes say which runs and scheme they come from)")
+    return None, ""
+
+
+def conv_bands_args():
+    """--bands and --bands-source for the claims and report commands."""
+    path, src = conv_bands()
+    return f"--bands {shlex.quote(path)} --bands-source {shlex.quote(src)}" if path else ""
 
 
 def conv_trajectory(sim, case):
@@ -132,13 +135,16 @@ def conv_trajectory(sim, case):
 def conv_compare_inputs(cmp, case):
     if cmp != "compare":
         return []
-    return [p for p, is_input in (conv_trajectory(s, case) for s in ("dlm", "cfddem")) if is_input]
+    return conv_bands_input() + [p for p, is_input in (conv_trajectory(s, case) for s in ("dlm", "cfddem")) if is_input]
 
 
 def conv_compare_args(cmp, case):
+    """bands.csv (each run's steady-speed band where it has the run) and the trajectory bands of dlm vs
+    cfddem; the matched-contact comparison has neither (bands.csv has no dlm-hertz rows)."""
     if cmp != "compare":
         return ""
-    args = []
+    path, _ = conv_bands()
+    args = ["--bands", shlex.quote(path)] if path else []
     for role, s in (("test", "dlm"), ("ref", "cfddem")):
         p, _ = conv_trajectory(s, case)
         if p:

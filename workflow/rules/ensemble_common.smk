@@ -27,7 +27,7 @@ def _profile_runs(sim):
     if sim in RES2_SIMS:
         out[f"{sim}-res2"] = (RES2[sim]["set"], RES2_LEVEL_CASES[sim])
     if sim == "dlm":
-        for d, cases in (("dlm-dt2", DT2_CASES), ("dlm-hertz", HERTZ_CASES), ("dlm-hertz-res2", HERTZ2_CASES)):
+        for d, cases in (("dlm-hertz", HERTZ_CASES), ("dlm-hertz-res2", HERTZ2_CASES)):
             if cases:
                 out[d] = (DLM_VARIANTS[d]["set"], cases)
     return out

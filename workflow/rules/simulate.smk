@@ -2,8 +2,8 @@
 # Snakemake then deletes whatever outputs exist, so a failed run never counts as done.  A dlm run
 # whose Snakemake process is killed checkpoints and stops (SLUGFLOW_WATCH_PID, dlm/guards.py).
 # One rule for every level: {dlmdir} is dlm (the profile's grid), dlm-res2 (its second_resolution),
-# dlm-dt2 (its second_time_step), dlm-hertz (its matched_contact) or dlm-hertz-res2 (matched contact at
-# the second resolution).
+# dlm-hertz (its matched_contact) or dlm-hertz-res2 (matched contact at the second resolution); the
+# convergence levels (dlm-dt2, dlm-h12, ...) are rule level_run's (convergence.smk).
 
 
 rule dlm_run:
@@ -19,7 +19,7 @@ rule dlm_run:
         resume=lambda wildcards, output: resume_arg(Path(output.info).parent),
         dlm=DLM,
     wildcard_constraints:
-        dlmdir="dlm|dlm-res2|dlm-dt2|dlm-hertz|dlm-hertz-res2",
+        dlmdir="dlm|dlm-res2|dlm-hertz|dlm-hertz-res2",
     threads: THREADS
     conda:
         "../envs/slugflow.yaml"
