@@ -106,6 +106,7 @@ def check_revisions(results: Path, profile: str = "") -> str:
 def publish(results: Path, dest: Path, profile: str) -> list[Path]:
     results, dest = Path(results), Path(dest)
     revision = check_revisions(results, profile)
+    analysis = analysis_line(revision)        # before dest is replaced: its files are tracked
     keep = _keep_convergence(results, dest)
     if dest.exists():
         shutil.rmtree(dest)
@@ -137,7 +138,7 @@ def publish(results: Path, dest: Path, profile: str) -> list[Path]:
     total = sum(r[3] or 0 for r in runs)
     lines = [f"# Results of the `{profile}` profile\n",
              f"Every run below comes from git revision `{revision}` (clean).\n",
-             analysis_line(revision),
+             analysis,
              f"Published {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())} from `{results}` by "
              "`snakemake --cores 2 publish`. The report: [report.md](report.md) (or [report.html](report.html)); "
              "[index.html](index.html) (or [index.md](index.md)) shows every figure with the summary and claims "
