@@ -13,7 +13,6 @@ import subprocess
 import time
 from pathlib import Path
 
-from slugflow.runio import git_revision
 
 SMALL = ("*.csv", "*.md", "*.html", "*.json", "*.png")
 SKIP_NAMES = {"checkpoint.npz"}
@@ -44,15 +43,24 @@ def _keep_convergence(results: Path, dest: Path):
 SIMULATOR_CODE = ("dlm", "cfddem", "slugflow")
 
 
-def analysis_line(revision: str, repo: Path | None = None) -> str:
-    """README line naming the revision of the analysis (this checkout) beside the runs' `revision`, and
-    whether the simulators' code differs between the two (git diff of SIMULATOR_CODE)."""
-    here = git_revision(repo)
+def _git(cwd, *args):
+    return subprocess.run(["git", *args], cwd=cwd, capture_output=True, text=True)
+
+
+def analysis_line(revision: str, dest: Path, repo: Path | None = None) -> str:
+    """README line naming the revision of the analysis (this checkout; -dirty for uncommitted changes
+    outside dest, which publish replaces) beside the runs' `revision`, and whether the simulators' code
+    differs between the two (git diff of SIMULATOR_CODE)."""
+    cwd = repo or Path(__file__).parent
+    rev = _git(cwd, "rev-parse", "--short=12", "HEAD").stdout.strip() or "unknown"
+    top = _git(cwd, "rev-parse", "--show-toplevel").stdout.strip()
+    dirty = top and _git(cwd, "status", "--porcelain", "--untracked-files=no", "--", top,
+                         f":(exclude){Path(dest).resolve()}").stdout.strip()
+    here = rev + ("-dirty" if dirty else "")
     what = "The analysis (metrics, figures, comparisons, bands, claims, report)"
-    if here.split("-")[0] == revision:
+    if here == revision:
         return f"{what} ran at the same revision.\n"
-    diff = subprocess.run(["git", "diff", "--quiet", revision, here.split("-")[0], "--", *SIMULATOR_CODE],
-                          cwd=repo or Path(__file__).parent, capture_output=True)
+    diff = _git(cwd, "diff", "--quiet", revision, rev, "--", *SIMULATOR_CODE)
     same = {0: "the same as", 1: "not the same as"}.get(diff.returncode, "not comparable with")
     return (f"{what} ran at git revision `{here}`; the simulators' code ({', '.join(f'{d}/' for d in SIMULATOR_CODE)}) "
             f"there is {same} at `{revision}`.\n")
@@ -106,7 +114,7 @@ def check_revisions(results: Path, profile: str = "") -> str:
 def publish(results: Path, dest: Path, profile: str) -> list[Path]:
     results, dest = Path(results), Path(dest)
     revision = check_revisions(results, profile)
-    analysis = analysis_line(revision)        # before dest is replaced: its files are tracked
+    analysis = analysis_line(revision, dest)
     keep = _keep_convergence(results, dest)
     if dest.exists():
         shutil.rmtree(dest)

@@ -233,24 +233,31 @@ def test_claim_one_separates_bottom_lift_from_top_lift():
 
 def test_publish_names_the_analysis_revision_and_whether_the_simulators_changed(tmp_path):
     """In a scratch repository: runs of commit 1, analysis at commit 2 (docs changed only: the same
-    simulators' code) and at commit 3 (dlm changed)."""
+    simulators' code) and at commit 3 (dlm changed); a change inside dest (which publish replaces) does not
+    make the analysis revision dirty, one elsewhere does."""
     import subprocess
     from analysis.publish import analysis_line
     repo = tmp_path / "repo"
     (repo / "dlm").mkdir(parents=True)
+    (repo / "pub").mkdir()
     git = lambda *a: subprocess.run(["git", "-c", "user.name=t", "-c", "user.email=t@t", *a], cwd=repo,
                                     check=True, capture_output=True, text=True).stdout.strip()
     git("init", "-q")
     revs = []
     for path, text in (("dlm/step.py", "a = 1\n"), ("notes.md", "docs\n"), ("dlm/step.py", "a = 2\n")):
         (repo / path).write_text(text)
+        (repo / "pub" / "README.md").write_text(path)
         git("add", "-A")
         git("commit", "-qm", path)
         revs.append(git("rev-parse", "--short=12", "HEAD"))
+    line = lambda: analysis_line(revs[0], repo / "pub", repo)
     git("checkout", "-q", revs[0])
-    assert "ran at the same revision" in analysis_line(revs[0], repo)
+    assert "ran at the same revision" in line()
     git("checkout", "-q", revs[1])
-    assert f"ran at git revision `{revs[1]}`" in analysis_line(revs[0], repo)
-    assert f"is the same as at `{revs[0]}`" in analysis_line(revs[0], repo)
-    git("checkout", "-q", revs[2])
-    assert f"is not the same as at `{revs[0]}`" in analysis_line(revs[0], repo)
+    assert f"ran at git revision `{revs[1]}`;" in line() and f"is the same as at `{revs[0]}`" in line()
+    (repo / "pub" / "README.md").unlink()                 # publish replaces dest: still clean
+    assert f"`{revs[1]}`;" in line()
+    (repo / "notes.md").write_text("edited\n")
+    assert f"`{revs[1]}-dirty`" in line()
+    git("checkout", "-q", "-f", revs[2])
+    assert f"is not the same as at `{revs[0]}`" in line()

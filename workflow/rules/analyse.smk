@@ -137,10 +137,13 @@ rule publish:
         claims=f"{RES}/claims.csv",
         report=f"{RES}/report.md",
     output:
-        directory(PUBLISH),
+        # the README, not directory(PUBLISH): Snakemake deletes a job's outputs before it starts, and
+        # publish keeps the committed convergence outputs of PUBLISH when this run has none
+        f"{PUBLISH}/README.md",
     params:
         python=PYTHON,
         results=lambda wildcards, input: str(Path(input.index).parent),
+        dest=PUBLISH,
         profile=PROFILE,
     conda:
         "../envs/slugflow.yaml"
@@ -149,4 +152,4 @@ rule publish:
     benchmark:
         f"benchmarks/{PROFILE}/publish.tsv"
     shell:
-        "{params.python} -m analysis.cli publish {params.results} {output} --profile {params.profile} > {log} 2>&1"
+        "{params.python} -m analysis.cli publish {params.results} {params.dest} --profile {params.profile} > {log} 2>&1"
