@@ -143,7 +143,7 @@ rule publish:
     params:
         python=PYTHON,
         results=lambda wildcards, input: str(Path(input.index).parent),
-        dest=PUBLISH,
+        dest=lambda wildcards, output: str(Path(output[0]).parent),
         profile=PROFILE,
     conda:
         "../envs/slugflow.yaml"
