@@ -104,8 +104,8 @@ profiles:
         # d/h = 4, 8, 12, 16; the repulsion range stays 0.0375 cm (range_h = 1.5 x 0.025 cm / h); A, B, C, D
         # and F cannot run at d/h = 4 under the thesis's repulsion (second_resolution above): A and F have
         # d/h = 8, 12, 16, B, C, D d/h = 8, 12 (two levels; d/h 16 would take 3-4 h each). The estimate uses
-        # the finest three. d/h 12 (after docs/results of 74084d6, which has 4, 8, 16) gives A and F an
-        # observed order and B, C, D a space band (docs/convergence.md)
+        # the finest three. d/h 12 gives A and F an observed order and B, C, D a space band
+        # (docs/convergence.md)
         space:
           formal_order: 2
           levels:
