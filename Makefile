@@ -19,7 +19,7 @@ convergence-budget: setup  ## every convergence level but dlm's dt/4 of B, C, D 
 	$(SNAKE) --cores 2 --configfile config/convergence-budget.yaml -- convergence
 	$(SNAKE) --cores 2 --configfile config/convergence-budget.yaml
 
-convergence-cost: setup-python   ## estimated wall time of each convergence level, from the committed runs' run.json
+convergence-cost: setup-python   ## estimated wall time of each convergence level, from the committed runs' run.json, and the default target's committed walls
 	.venv/bin/python -m analysis.cost --runs docs/results
 
 smoke: setup           ## the small smoke profile of the whole workflow (results/smoke)

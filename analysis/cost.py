@@ -1,4 +1,5 @@
-"""Wall-time estimate of the convergence levels from the production runs' run.json (ms/step, steps).
+"""Wall-time estimate of the convergence levels from the production runs' run.json (ms/step, steps), and
+the committed walls of the default target's runs (make figures).
 
 Per level with `set` (config convergence), scaled from the production run of the same case:
   dlm   cells x (h0/h)^3 per step (the FFT solves and the advection are linear in the cells up to the
@@ -13,6 +14,11 @@ from __future__ import annotations
 import json
 import math
 from pathlib import Path
+
+
+# elapsed time / summed run walls of a sitting on 2 cores, one thread per run, analysis included: 166 runs
+# (6552 s of walls) in 59 min on 2026-12-22 (docs/results-next/README.md)
+ELAPSED_PER_RUN_S = 0.54
 
 
 def _apply(case, sets):
@@ -80,6 +86,23 @@ def estimate(config: dict, profile: str, runs_dir) -> list[dict]:
     return rows
 
 
+def default_target_seconds(config: dict, profile: str, runs_dir) -> dict:
+    """Committed wall time [s] per run folder of the default target (make figures): every run below
+    runs_dir but those of the convergence levels with `set` (make convergence) and of the regime map."""
+    conv = (config["profiles"][profile].get("convergence") or {})
+    if conv.get("default_target"):
+        return {}                    # the levels are in the default target: estimate() has them apart
+    levels = {lv["name"] for sim in config["simulators"] for a in (conv.get(sim) or {}).values()
+              for lv in a["levels"] if "set" in lv}
+    out = {}
+    for p in sorted(Path(runs_dir).rglob("run.json")):
+        top = p.relative_to(runs_dir).parts[0]
+        if top in levels or top == "regime":
+            continue
+        out[top] = out.get(top, 0.0) + float(json.loads(p.read_text()).get("wall_time_s") or 0.0)
+    return out
+
+
 def main(argv=None):
     import argparse
 
@@ -100,6 +123,13 @@ def main(argv=None):
     print(f"\ntotal {total:.0f} s = {total / 3600:.1f} h of simulator time (each run's own wall time, at the "
           f"threads it ran with); on 2 cores the elapsed time is about that for runs on 2 threads and about "
           f"half of it for runs on 1 (two at once, each some 10 % slower: docs/benchmarks.md)")
+    default = default_target_seconds(cfg, a.profile, a.runs)
+    if default:
+        run = sum(default.values())
+        print("\ndefault target (make figures), the committed walls of its runs (s): "
+              + ", ".join(f"{k} {v:.0f}" for k, v in default.items())
+              + f"\ntotal {run:.0f} s = {run / 3600:.1f} h of run time; elapsed on 2 cores, one thread per run, about "
+              f"{ELAPSED_PER_RUN_S} of it: {ELAPSED_PER_RUN_S * run / 3600:.1f} h (docs/convergence.md)")
 
 
 if __name__ == "__main__":
