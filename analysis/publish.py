@@ -13,7 +13,6 @@ import subprocess
 import time
 from pathlib import Path
 
-
 SMALL = ("*.csv", "*.md", "*.html", "*.json", "*.png")
 SKIP_NAMES = {"checkpoint.npz"}
 
