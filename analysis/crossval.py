@@ -11,7 +11,7 @@ Outputs of ``write_comparison`` (rule ``compare``):
                  the two agree within the combined band (sum of the bands)
   compare.csv    one row with the headline numbers of compare.json
 Uncertainty: where ``bands`` (the convergence study's bands.csv, analysis.levels) has the steady
-slug speed of a run, with its production value equal to the run's, each method's band is that combined
+slug speed of a run, with its production value the run's within 0.1 %, each method's band is that combined
 band (Celik GCI per axis, space and time, root-sum-square); else, where a second resolution was run, a
 two-level band with an *assumed* order (config second_resolution.<sim>.order) and Roache's safety
 factor 3 (analysis.compare.uncertainty).
@@ -36,7 +36,7 @@ from slugflow.runio import atomic_write_text  # noqa: E402
 
 from .compare import SAFETY_ASSUMED, agree_within_bands, richardson, slug_comparison, trajectory_differences  # noqa: E402
 from .figures import DPI, fig_snapshots, snapshot_times  # noqa: E402
-from .levels import COMBINED  # noqa: E402
+from .levels import COMBINED, SAME_RUN_RTOL  # noqa: E402
 from .metrics import run_metrics  # noqa: E402
 
 OVERLAY_COLUMNS = [("com_x_cm", "x of COM (cm)"), ("com_y_cm", "y of COM (cm)"), ("com_z_cm", "z of COM (cm)"),
@@ -127,8 +127,8 @@ def fig_snapshots_side_by_side(test, ref, path):
 
 def convergence_band(bands, run):
     """The combined band of run's steady slug speed from bands.csv (with its space and time parts), or
-    None when bands.csv has no such row or its production value is not this run's (bands of other runs
-    never attach, as in analysis.levels.claim_band)."""
+    None when bands.csv has no such row or its production value is not this run's within SAME_RUN_RTOL
+    (bands of other runs never attach, as in analysis.levels.claim_band)."""
     if bands is None or bands.empty:
         return None
     value = run_metrics(run)["slug_speed_steady_cm_s"]
@@ -137,7 +137,7 @@ def convergence_band(bands, run):
     axis = {r.axis: r for r in own.itertuples()}
     comb = axis.get(COMBINED)
     if comb is None or not math.isfinite(comb.band_abs) or not math.isclose(
-            comb.value_production, value, rel_tol=1e-6, abs_tol=1e-12):
+            comb.value_production, value, rel_tol=SAME_RUN_RTOL, abs_tol=1e-12):
         return None
     part = lambda a: float(axis[a].band_production_abs) if a in axis else math.nan
     space = axis.get("space")

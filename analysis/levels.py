@@ -397,7 +397,14 @@ def load_bands(path) -> pd.DataFrame:
     return pd.read_csv(path, keep_default_na=False, na_values=[""])
 
 
-def claim_band(bands: pd.DataFrame, simulator, row_index, claim, cases, value, rel_tol=1e-6):
+# bands.csv's production value against a run's own: the same scheme on another machine repeats dlm's
+# steady speeds only to round-off amplified by the contacts (up to 1.8e-4 measured between sittings,
+# docs/results-next/README.md); the scheme changes of docs/scheme.md moved them by 0.8 % or more, and one
+# below 1e-3 would keep a band at least 30 times wider than itself (the narrowest is 3.6 %)
+SAME_RUN_RTOL = 1e-3
+
+
+def claim_band(bands: pd.DataFrame, simulator, row_index, claim, cases, value, rel_tol=SAME_RUN_RTOL):
     """The combined band of a claim row's value (a number, or a list per element); None if absent, or
     if bands.csv's production value differs from `value` (bands of other runs, e.g. of an older scheme,
     or a claims table whose rows moved, never attach to this one)."""

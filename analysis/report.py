@@ -241,7 +241,7 @@ def write_report(out, results, profile, readme, compare_csvs, claims_csv, figure
                   "difference in the final rise (+) or fall (−) of the centre of mass, RMS and maximum "
                   "differences of the trajectories divided by the range of the cfddem trajectory, and each "
                   "method's band on its steady speed: the combined band of the convergence levels (next "
-                  "subsection) where bands.csv holds the run (its production value equal to the run's), with "
+                  "subsection) where bands.csv holds the run (its production value the run's within 0.1 %), with "
                   "dlm's part in time also shown alone, else a two-level Richardson band from a second "
                   "resolution, else empty; *agree* = |difference| ≤ sum of the two bands; "
                   "`steady_speed_dlm_dt0_cm_s` is dlm's speed extrapolated to dt → 0 by the time levels. dlm uses "

@@ -97,7 +97,7 @@ profiles:
     # another rule (production <sim>, <sim>-res2). formal_order: the order assumed with two levels
     # and the cap on an observed one. Not in the default target (make figures' time budget): `make
     # convergence` (time in docs/convergence.md); until then the claims, the dlm-cfddem comparisons and the
-    # report use the committed docs/results/bands.csv where its production values are those of the runs.
+    # report use the committed docs/results/bands.csv where its production values are the runs' (within 0.1 %).
     convergence:
       default_target: false
       dlm:

@@ -214,7 +214,8 @@ def test_bands_csv_replaces_the_two_level_band_only_for_the_runs_it_holds(tmp_pa
     assert float(out["band_dlm_time_cm_s"].iloc[0]) == pytest.approx(0.4)
     assert float(out["steady_speed_dlm_dt0_cm_s"].iloc[0]) == pytest.approx(1.05 * u)
     # the other way round: dlm's row is an older run's, so dlm keeps its two-level band; cfddem's matches
-    bands = pd.DataFrame([row("dlm", "combined", 0.9 * u, 0.5), row("cfddem", "combined", v, 0.7)])
+    # to the round-off that another machine leaves (2e-4, within SAME_RUN_RTOL)
+    bands = pd.DataFrame([row("dlm", "combined", 0.9 * u, 0.5), row("cfddem", "combined", 1.0002 * v, 0.7)])
     c = write_comparison(runs["dlm"], runs["cfd"], tmp_path / "out2", test2=runs["dlm2"], orders={"test": 2},
                          bands=bands)
     assert c["bands"]["dlm"]["order_source"] == "assumed"
