@@ -36,7 +36,7 @@ from slugflow.runio import atomic_write_text  # noqa: E402
 
 from .compare import SAFETY_ASSUMED, agree_within_bands, richardson, slug_comparison, trajectory_differences  # noqa: E402
 from .figures import DPI, fig_snapshots, snapshot_times  # noqa: E402
-from .levels import COMBINED, SAME_RUN_RTOL  # noqa: E402
+from .levels import COMBINED, SAME_RUN_RTOL, speed_rows  # noqa: E402
 from .metrics import run_metrics  # noqa: E402
 
 OVERLAY_COLUMNS = [("com_x_cm", "x of COM (cm)"), ("com_y_cm", "y of COM (cm)"), ("com_z_cm", "z of COM (cm)"),
@@ -129,14 +129,12 @@ def convergence_band(bands, run):
     """The combined band of run's steady slug speed from bands.csv (with its space and time parts), or
     None when bands.csv has no such row or its production value is not this run's within SAME_RUN_RTOL
     (bands of other runs never attach, as in analysis.levels.claim_band)."""
-    if bands is None or bands.empty:
+    axis = speed_rows(bands, run.simulator, run.name)
+    comb = axis.get(COMBINED)
+    if comb is None:
         return None
     value = run_metrics(run)["slug_speed_steady_cm_s"]
-    own = bands[(bands["simulator"] == run.simulator) & (bands["case"] == run.name)
-                & (bands["quantity"] == "slug_speed_steady_cm_s")]
-    axis = {r.axis: r for r in own.itertuples()}
-    comb = axis.get(COMBINED)
-    if comb is None or not math.isfinite(comb.band_abs) or not math.isclose(
+    if not math.isfinite(comb.band_abs) or not math.isclose(
             comb.value_production, value, rel_tol=SAME_RUN_RTOL, abs_tol=1e-12):
         return None
     part = lambda a: float(axis[a].band_production_abs) if a in axis else math.nan

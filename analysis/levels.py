@@ -424,13 +424,19 @@ def claim_band(bands: pd.DataFrame, simulator, row_index, claim, cases, value, r
     return out if isinstance(value, (list, tuple)) else out[0]
 
 
+def speed_rows(bands, sim, case) -> dict:
+    """bands.csv's rows of the steady slug speed of (sim, case), by axis (space, time, ..., combined)."""
+    if bands is None or bands.empty:
+        return {}
+    own = bands[(bands["simulator"] == sim) & (bands["case"] == case) & (bands["quantity"] == "slug_speed_steady_cm_s")]
+    return {r.axis: r for r in own.itertuples()}
+
+
 def speed_band(bands, sim, case, fallback):
     """Combined band of the steady slug speed of (sim, case) from bands.csv, else `fallback`."""
-    if bands is not None and not bands.empty:
-        r = bands[(bands["simulator"] == sim) & (bands["case"] == case) & (bands["axis"] == "combined")
-                  & (bands["quantity"] == "slug_speed_steady_cm_s")]
-        if not r.empty and math.isfinite(float(r["band_abs"].iloc[0])):
-            return float(r["band_abs"].iloc[0])
+    r = speed_rows(bands, sim, case).get(COMBINED)
+    if r is not None and math.isfinite(float(r.band_abs)):
+        return float(r.band_abs)
     return float(fallback) if fallback is not None else math.nan
 
 
