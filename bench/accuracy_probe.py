@@ -109,11 +109,11 @@ def wall_flux(N, dt, extra=(), tol=1e-6, max_steps=6000, threads=1):
     for s in range(max_steps):
         sim.step(dt)
         if s % 10 == 9:
-            q = sim.u[2].mean()
+            q = sim.mean_velocity()[2]
             if prev is not None and abs(q - prev) < tol * abs(q):
                 break
             prev = q
-    return float(sim.u[2].mean()), s + 1
+    return float(sim.mean_velocity()[2]), s + 1
 
 
 def cmd_wall(args):

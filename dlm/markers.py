@@ -253,14 +253,17 @@ class MarkerCoupling:
     In Simulation (``dlm.footprint: markers``) it plays the parts of both the closed-form
     constraint and the coupling of the grid footprint: apply_memory (sub-step 1), correct
     (sub-step 5: the coupling, which also yields the spheres' velocities) and apply (sub-step 6:
-    returns them), and its memory goes to the checkpoint as Lam (set_memory)."""
+    returns them), and its memory goes to the checkpoint as Lam (set_memory).  ``axes``: the
+    case's axis of each grid axis (dlm/frame.py), so that the Fibonacci shells lie about the case's
+    z axis in whatever axis order the solver computes."""
 
-    def __init__(self, grid, radii, retraction, helmholtz, poisson, iterations, tolerance=1e-8):
+    def __init__(self, grid, radii, retraction, helmholtz, poisson, iterations, tolerance=1e-8,
+                 axes=(0, 1, 2)):
         self.R = np.ascontiguousarray(radii, dtype=float)
         self.Rf, self.w = self.R, 0.0                       # the output indicator: the spheres
         self.V = sphere_volume(self.R)
         self.I_per_rho = sphere_inertia_per_density(self.R)
-        shells = [surface_markers(R - retraction * grid.h, grid.h) for R in self.R]
+        shells = [surface_markers(R - retraction * grid.h, grid.h)[:, list(axes)] for R in self.R]
         self.part = np.repeat(np.arange(len(shells)), [len(o) for o in shells])   # sphere of each marker
         self.markers = Markers(grid, np.vstack([np.zeros((0, 3)), *shells]))
         self.r = self.markers.offsets                      # marker offsets from the centres

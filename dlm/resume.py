@@ -49,6 +49,13 @@ def read_checkpoint(path, case, sim) -> dict:
     if s["digest"] != case_digest(case):
         fail("written for a different case (physics or numerics changed); start again with --force")
     st = s["sim"]
+    try:                                            # checkpoints before dlm/frame.py: the case's axes
+        axes = tuple(int(a) for a in st.get("axes", (0, 1, 2)))
+    except (TypeError, ValueError):
+        fail(f"damaged (sim.axes = {short(st['axes'])})")
+    if axes != sim.frame.order:
+        fail(f"written by a dlm computing in the axis order {list(axes)}, this one computes in "
+             f"{list(sim.frame.order)} (dlm/frame.py); start again with --force")
     expect = {"u": sim.u.shape, "p": sim.p.shape, "N_old": sim.N_old.shape, "X": sim.X.shape,
               "U": sim.U.shape, "W": sim.W.shape}
     for key, shape in expect.items():

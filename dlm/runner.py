@@ -124,11 +124,13 @@ class Runner:
         vtk_dir = self.out / "vtk"
         vtk_dir.mkdir(parents=True, exist_ok=True)
         name = f"{self.schedule.n_field:05d}"
-        vtk.write_fluid_vtr(vtk_dir / f"fluid_{name}.vtr", sim.grid, sim.u, sim.p, sim.indicator(), sim.t)
+        grid, u, p, indicator = sim.fields()
+        vtk.write_fluid_vtr(vtk_dir / f"fluid_{name}.vtr", grid, u, p, indicator, sim.t)
         self.pvd_fluid.add(sim.t, f"vtk/fluid_{name}.vtr")
         if len(sim.X):
-            vtk.write_particles_vtp(vtk_dir / f"particles_{name}.vtp", sim.X, sim.R, sim.U, sim.W,
-                                    np.arange(len(sim.X)), sim.t, sim.grid)
+            X, U, W = sim.particles()
+            vtk.write_particles_vtp(vtk_dir / f"particles_{name}.vtp", X, sim.R, U, W,
+                                    np.arange(len(X)), sim.t, grid)
             self.pvd_particles.add(sim.t, f"vtk/particles_{name}.vtp")
         self.schedule.n_field += 1
 
@@ -209,7 +211,8 @@ class Runner:
         return {
             "simulator": "dlm", "status": "completed", "case": self.case,
             "git_revision": runio.git_revision(), "versions": runio.package_versions(),
-            "grid": {"n": list(sim.grid.n), "h_cm": sim.grid.h, "walls": list(sim.grid.walls)},
+            "grid": {"n": list(sim.case_grid.n), "h_cm": sim.grid.h, "walls": list(sim.case_grid.walls),
+                     "solver_axes": list(sim.frame.order)},
             "particles": len(sim.X), "threads": sim.workers,
             "positions_sha256": positions_digest(self.case),      # slugflow.case: the same centres as cfddem's
             "wall_time_s": wall, "steps": sim.step_count,

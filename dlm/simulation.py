@@ -51,6 +51,7 @@ from .constraint import RigidBodyConstraint
 from .coupling import ImplicitCoupling
 from .markers import MarkerCoupling
 from .forcing import Forcing
+from .frame import SolverFrame
 from .fluid import operators as ops
 from .fluid.fastsolve import HelmholtzSolver, PoissonSolver
 from .fluid.grid import Grid
@@ -81,8 +82,14 @@ def case_digest(case) -> str:
 
 
 class Simulation:
-    def __init__(self, case, threads=None):
+    """One run's state and its step.  It computes in ``frame``'s axes (dlm/frame.py; by default the
+    case turned so that its wall axes come last): the grid, u, p, X, U, W are in the solver's axes,
+    and slug_row, particle_frame, fields and indicator answer in the case's."""
+
+    def __init__(self, case, threads=None, frame=None):
         self.case = case
+        self.frame = frame if frame is not None else SolverFrame.walls_last(case)
+        case = self.frame.case(case)
         self.domain = Domain.from_case(case)
         self.grid = Grid.from_case(case)
         g = self.grid
@@ -131,7 +138,8 @@ class Simulation:
         iters, tol = case["dlm"]["coupling_iterations"], case["dlm"]["coupling_tolerance"]
         if case["dlm"]["footprint"] == "markers":     # one object plays both parts (markers.py)
             self.constraint = self.coupling = MarkerCoupling(
-                g, self.R, case["dlm"]["marker_retraction_h"], self.helmholtz, self.poisson, iters, tol)
+                g, self.R, case["dlm"]["marker_retraction_h"], self.helmholtz, self.poisson, iters, tol,
+                axes=self.frame.order)
         else:
             self.constraint = RigidBodyConstraint(g, self.R, case["dlm"]["indicator_width_h"],
                                                   memory=case["dlm"]["multiplier_memory"],
@@ -295,21 +303,41 @@ class Simulation:
             self._gap_key = key
         return self._gap
 
+    # -- answers in the case's axes ---------------------------------------------------------------
+    def particles(self):
+        """(X, U, W) in the case's axes."""
+        back = self.frame.vectors_back
+        return back(self.X), back(self.U), back(self.W)
+
+    def mean_velocity(self):
+        """The fluid's mean velocity (cm/s) in the case's axes."""
+        return self.frame.vectors_back(self.u.reshape(3, -1).mean(axis=1))
+
     def slug_row(self, dt, max_div):
-        com, vel, om = runio.slug_metrics(self.X, self.U, self.W)
+        com, vel, om = runio.slug_metrics(*self.particles())
         return [self.t, *com, *vel, *om, self.min_gap(), self.fluid_flux(), max_div, dt]
 
     def particle_frame(self):
         n = len(self.X)
+        X, U, W = self.particles()
         return {"t_s": np.full(n, self.t), "id": np.arange(n),
-                "x_cm": self.X[:, 0].copy(), "y_cm": self.X[:, 1].copy(), "z_cm": self.X[:, 2].copy(),
-                "vx_cm_s": self.U[:, 0].copy(), "vy_cm_s": self.U[:, 1].copy(),
-                "vz_cm_s": self.U[:, 2].copy(),
-                "wx_1_s": self.W[:, 0].copy(), "wy_1_s": self.W[:, 1].copy(),
-                "wz_1_s": self.W[:, 2].copy(),
+                "x_cm": X[:, 0].copy(), "y_cm": X[:, 1].copy(), "z_cm": X[:, 2].copy(),
+                "vx_cm_s": U[:, 0].copy(), "vy_cm_s": U[:, 1].copy(), "vz_cm_s": U[:, 2].copy(),
+                "wx_1_s": W[:, 0].copy(), "wy_1_s": W[:, 1].copy(), "wz_1_s": W[:, 2].copy(),
                 "radius_cm": self.R.copy(), "density_g_cm3": np.full(n, self.forcing.particle_density)}
 
+    @property
+    def case_grid(self):
+        """The grid in the case's axes."""
+        return self.frame.grid_back(self.grid)
+
+    def fields(self):
+        """(grid, u, p, indicator) in the case's axes, for the field output."""
+        fr = self.frame
+        return self.case_grid, fr.velocity_back(self.u), fr.field_back(self.p), fr.field_back(self.indicator())
+
     def indicator(self):
+        """The particles' indicator on the solver's grid."""
         out = self.grid.zeros()
         if len(self.X):
             indicator_field(self.X, self.constraint.Rf, self.constraint.w, self.grid.h,
@@ -322,7 +350,7 @@ class Simulation:
                 "dt_old": self.dt_old, "X": self.X, "U": self.U, "W": self.W, "t": self.t,
                 "step": self.step_count, "forcing": self.forcing.state(), "fluid_umax": self.fluid_umax,
                 "timers": dict(self.timers), "Lam": self.constraint.Lam, "lo": self.constraint.lo,
-                "LamInc": self.constraint.Inc}
+                "LamInc": self.constraint.Inc, "axes": list(self.frame.order)}
 
     def restore(self, s):
         self.u[...] = s["u"]

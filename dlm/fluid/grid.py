@@ -8,6 +8,8 @@ Layout (all arrays have shape ``(nx, ny, nz)``, C order, float64):
     face n_a is not stored (also zero).  Tangential components obey no-slip through a ghost value
     equal to minus the interior one.  Along a ``periodic`` axis face n_a is face 0.
 Velocity is stored as one array ``u`` of shape ``(3, nx, ny, nz)``.
+Inside Simulation the axes are the solver's (dlm/frame.py): the case's turned so that its wall axes
+come last.
 """
 from __future__ import annotations
 

@@ -142,7 +142,7 @@ def near_wall_sphere_speed(dt, extra):
                                 "dlm.collision.model=none"] + extra, **kw), threads=1)
     for _ in range(int(round(0.3 / dt))):
         sim.step(dt)
-    return float(sim.U[0, 2])
+    return float(sim.particles()[1][0, 2])
 
 
 def test_rotational_correction_removes_the_time_error_of_a_sphere_near_a_wall():

@@ -82,11 +82,17 @@ def _damage(kind, src: Path, dst: Path):
             s["n_out"] = "many"
         elif kind == "other-case":
             s["digest"] = "0" * 16
+        elif kind == "other-axes":               # written by a dlm computing in another axis order
+            s["sim"]["axes"] = [0, 1, 2]
+        elif kind == "before-solver-axes":       # written before dlm/frame.py: the case's axes
+            del s["sim"]["axes"]
+        elif kind == "bad-axes":
+            s["sim"]["axes"] = ["x", "y", "z"]
         save_checkpoint(dst, s)
 
 
 DAMAGE = ["truncated", "empty", "bit-flips", "random-bytes", "directory", "not-a-checkpoint", "nan",
-          "wrong-shape", "missing-key", "wrong-type", "other-case"]
+          "wrong-shape", "missing-key", "wrong-type", "other-case", "other-axes", "before-solver-axes", "bad-axes"]
 
 
 @pytest.mark.parametrize("kind", DAMAGE)

@@ -46,10 +46,10 @@ def run_duct(ncells_x, t_end=None, dt=None):
     else:
         while sim.t < t_end - 1e-12:
             sim.step(min(dt, t_end - sim.t))
-    g = sim.grid
+    g, u, _, _ = sim.fields()                     # in the case's axes (dlm/frame.py)
     exact = duct_series(g.centres(0), g.centres(1), H, W, G, mu,
                         t=np.inf if t_end is None else t_end, nu=mu)
-    num = sim.u[2].mean(axis=2)
+    num = u[2].mean(axis=2)
     return np.sqrt(np.mean((num - exact) ** 2) / np.mean(exact ** 2)), sim
 
 
@@ -201,7 +201,7 @@ def test_sphere_settles_on_wall_at_the_thesis_equilibrium_gap(scheme):
     d = min(r.real for r in roots if abs(r.imag) < 1e-12 and 0 < r.real < 2 * R + rng and r.real > 2 * R - rng)
     gap_eq = d / 2 - R
     # at rest (settling speed was 1 cm/s), the fluid too
-    assert abs(sim.U[0, 0]) < 5e-3 and np.max(np.abs(sim.u)) < 1e-2
+    assert abs(sim.particles()[1][0, 0]) < 5e-3 and np.max(np.abs(sim.u)) < 1e-2
     assert abs(gaps[-1] - gap_eq) < 0.03 * (rng / 2), (gaps[-1], gap_eq)
 
 
