@@ -21,6 +21,16 @@ from pathlib import Path
 ELAPSED_PER_RUN_S = 0.54
 
 
+def committed_wall(runs_dir, run) -> int:
+    """Wall seconds of the committed run ``runs_dir/run/run.json`` (0 where there is none or it cannot
+    be read): the workflow's priority of that run's job, so that the longest runs start first and the
+    short ones fill the end (longest processing time first; docs/pipeline.md)."""
+    try:
+        return max(0, int(json.loads((Path(runs_dir) / run / "run.json").read_text())["wall_time_s"]))
+    except (OSError, ValueError, KeyError, TypeError):
+        return 0
+
+
 def _apply(case, sets):
     import copy
     c = copy.deepcopy(case)

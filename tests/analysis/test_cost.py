@@ -1,7 +1,7 @@
 """analysis.cost: which committed runs the default target's time counts."""
 import json
 
-from analysis.cost import default_target_seconds
+from analysis.cost import committed_wall, default_target_seconds
 
 
 def test_default_target_counts_every_run_but_the_convergence_levels_and_the_regime_map(tmp_path):
@@ -18,3 +18,16 @@ def test_default_target_counts_every_run_but_the_convergence_levels_and_the_regi
     assert default_target_seconds(cfg, "full", tmp_path) == {"cfddem": 5, "dlm": 150, "dlm-ens": 7, "dlm-hertz": 30}
     cfg["profiles"]["full"]["convergence"]["default_target"] = True       # smoke: levels in the default target
     assert default_target_seconds(cfg, "full", tmp_path) == {}
+
+
+def test_committed_wall_is_the_runs_priority_and_zero_without_a_readable_run(tmp_path):
+    """The workflow starts the longest committed runs first (workflow/rules/common.smk run_priority)."""
+    (tmp_path / "dlm/C").mkdir(parents=True)
+    (tmp_path / "dlm/C/run.json").write_text(json.dumps({"wall_time_s": 991.7}))
+    (tmp_path / "dlm/B").mkdir(parents=True)
+    (tmp_path / "dlm/B/run.json").write_text("{not json")
+    (tmp_path / "dlm/F").mkdir(parents=True)
+    (tmp_path / "dlm/F/run.json").write_text(json.dumps({"status": "running"}))
+    assert committed_wall(tmp_path, "dlm/C") == 991
+    assert [committed_wall(tmp_path, r) for r in ("dlm/B", "dlm/F", "dlm/none")] == [0, 0, 0]
+    assert committed_wall(tmp_path / "absent", "dlm/C") == 0

@@ -25,6 +25,7 @@ rule cfddem_build:
     benchmark:
         "benchmarks/cfddem/build.tsv"
     threads: 2
+    priority: BUILD_FIRST
     container:
         "docker://debian:bookworm"
     shell:
@@ -48,6 +49,7 @@ rule cfddem_run:
         python=PYTHON,
     wildcard_constraints:
         cfddir="cfddem|cfddem-res2",
+    priority: lambda wildcards: run_priority(f"{wildcards.cfddir}/{wildcards.case}")
     threads: 1
     conda:
         "../envs/slugflow.yaml"

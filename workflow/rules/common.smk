@@ -4,6 +4,7 @@ import shlex
 import sys
 from pathlib import Path
 
+from analysis.cost import committed_wall
 from analysis.figures import FIGURES
 from analysis.profiles import case_overrides
 
@@ -34,6 +35,15 @@ def _dlm_command():
 
 
 DLM = _dlm_command()
+
+
+# job priorities: a run's committed wall (analysis.cost.committed_wall), and above any two of them
+# the cfddem build, which needs both cores and which every cfddem run waits for
+BUILD_FIRST = 10**6
+
+
+def run_priority(run):
+    return committed_wall(PUBLISH, run)
 
 
 def set_args(case):

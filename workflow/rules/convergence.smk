@@ -30,6 +30,7 @@ if LEVEL_SETS:
         wildcard_constraints:
             lvdir="|".join(re.escape(x) for x in sorted(LEVEL_SETS)),
             case="|".join(re.escape(c) for c in CASES),
+        priority: lambda wildcards: run_priority(f"{wildcards.lvdir}/{wildcards.case}")
         threads: lambda wildcards: THREADS if level_sim(wildcards.lvdir) == "dlm" else 1
         conda:
             "../envs/slugflow.yaml"

@@ -22,6 +22,7 @@ rule ensemble_run:
             wildcards.sim, wildcards.case, wildcards.member, str(Path(output.info).parent), threads),
     wildcard_constraints:
         member="s[0-9]+|lattice",
+    priority: lambda wildcards: run_priority(f"{wildcards.sim}-ens/{wildcards.case}/{wildcards.member}")
     threads: lambda wildcards: THREADS if wildcards.sim == "dlm" else 1
     conda:
         "../envs/slugflow.yaml"

@@ -27,6 +27,7 @@ rule regime_dlm_run:
     wildcard_constraints:
         rdir="dlm|dlm-res2",
         point=POINT_PATTERN,
+    priority: lambda wildcards: run_priority(f"regime/{wildcards.rdir}/{wildcards.point}")
     threads: THREADS
     conda:
         "../envs/slugflow.yaml"
@@ -54,6 +55,7 @@ rule regime_cfddem_run:
     wildcard_constraints:
         rdir="cfddem|cfddem-res2",
         point=POINT_PATTERN,
+    priority: lambda wildcards: run_priority(f"regime/{wildcards.rdir}/{wildcards.point}")
     threads: 1
     conda:
         "../envs/slugflow.yaml"

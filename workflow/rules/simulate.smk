@@ -20,6 +20,7 @@ rule dlm_run:
         dlm=DLM,
     wildcard_constraints:
         dlmdir="dlm|dlm-res2|dlm-hertz|dlm-hertz-res2",
+    priority: lambda wildcards: run_priority(f"{wildcards.dlmdir}/{wildcards.case}")
     threads: THREADS
     conda:
         "../envs/slugflow.yaml"
