@@ -155,7 +155,9 @@ class Runner:
         self._checkpoint(self.sim, None, None)
 
     def _apply_events(self, bar):
-        for ev in self.sim.forcing.apply_due(self.sim.t, TIME_TOL):
+        first = self.sim.forcing.next_event
+        for k, _ in enumerate(self.sim.forcing.apply_due(self.sim.t, TIME_TOL)):
+            ev = self.case["events"][first + k]          # as the case file has it (the solver's is turned)
             if bar:
                 self.stream.write(f"\nevent at t = {ev['time_s']} s: {ev['set']}\n")
 

@@ -83,8 +83,9 @@ def case_digest(case) -> str:
 
 class Simulation:
     """One run's state and its step.  It computes in ``frame``'s axes (dlm/frame.py; by default the
-    case turned so that its wall axes come last): the grid, u, p, X, U, W are in the solver's axes,
-    and slug_row, particle_frame, fields and indicator answer in the case's."""
+    case turned so that its wall axes come last): the grid, u, p, X, U, W, indicator() are in the
+    solver's axes; slug_row, particle_frame, particles, fields, mean_velocity and case_grid answer
+    in the case's."""
 
     def __init__(self, case, threads=None, frame=None):
         self.case = case

@@ -95,3 +95,15 @@ def test_computing_in_turned_axes_changes_only_round_off(name):
     assert speed > 1.0                                             # the slug did move
     scale = np.maximum(np.abs(a).max(axis=0), 1e-3 * speed)
     assert np.all(np.abs(a - b) <= 1e-9 * scale), np.abs(a - b).max(axis=0) / scale
+
+
+def test_an_event_is_reported_as_the_case_file_has_it(tmp_path):
+    """The solver's copy of an event is turned; the progress line quotes the case's."""
+    import io
+
+    from dlm.runner import Runner
+    case = load_case(CASES / "A.yaml", COARSE + ["run.end_time_s=0.012", "run.output_interval_s=0.004",
+                                                 "run.field_output_interval_s=0.012", *EVENT])
+    stream = io.StringIO()
+    Runner(case, tmp_path / "r", threads=1, progress=True, stream=stream).run()
+    assert "event at t = 0.01 s: {'forcing.gravity_cm_s2': [-98.0, 0.0, 0.0]" in stream.getvalue()
