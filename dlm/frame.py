@@ -50,9 +50,6 @@ class SolverFrame:
     def identity(self):
         return self.order == IDENTITY
 
-    def __eq__(self, other):
-        return isinstance(other, SolverFrame) and self.order == other.order
-
     def __repr__(self):
         return f"SolverFrame({self.order})"
 
@@ -91,7 +88,7 @@ class SolverFrame:
 
     def field_back(self, f):
         """A scalar field (n0, n1, n2) of the solver's grid on the case's grid (a view)."""
-        return f if self.identity else np.transpose(f, self.back)
+        return np.transpose(f, self.back)
 
     def velocity_back(self, u):
         """A velocity field (3, n0, n1, n2): components and axes in the case's order (a copy unless
@@ -101,7 +98,5 @@ class SolverFrame:
         return np.stack([np.transpose(u[b], self.back) for b in self.back])
 
     def grid_back(self, grid):
-        if self.identity:
-            return grid
         return type(grid)(tuple(grid.n[b] for b in self.back), grid.h,
                           tuple(grid.walls[b] for b in self.back))

@@ -320,11 +320,11 @@ class Simulation:
 
     def particle_frame(self):
         n = len(self.X)
-        X, U, W = self.particles()
+        X, U, W = self.particles()                   # new arrays: the columns need no copies
         return {"t_s": np.full(n, self.t), "id": np.arange(n),
-                "x_cm": X[:, 0].copy(), "y_cm": X[:, 1].copy(), "z_cm": X[:, 2].copy(),
-                "vx_cm_s": U[:, 0].copy(), "vy_cm_s": U[:, 1].copy(), "vz_cm_s": U[:, 2].copy(),
-                "wx_1_s": W[:, 0].copy(), "wy_1_s": W[:, 1].copy(), "wz_1_s": W[:, 2].copy(),
+                "x_cm": X[:, 0], "y_cm": X[:, 1], "z_cm": X[:, 2],
+                "vx_cm_s": U[:, 0], "vy_cm_s": U[:, 1], "vz_cm_s": U[:, 2],
+                "wx_1_s": W[:, 0], "wy_1_s": W[:, 1], "wz_1_s": W[:, 2],
                 "radius_cm": self.R.copy(), "density_g_cm3": np.full(n, self.forcing.particle_density)}
 
     @property
