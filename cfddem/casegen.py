@@ -302,6 +302,7 @@ def write_properties(case_dir, case, d, inflow=None):
             f"demTimeStep {d['dt_dem']:.17g};\n"
             f"drag {cd['drag']};\n"
             f"smoothingLength {cd['smoothing_length_cm'] * CM:.17g};\n"
+            f"wallLayer {cd['wall_layer']};\n"
             f"voidFractionMin {VOID_FRACTION_MIN};\n"
             f"quadratureLattice {QUADRATURE_LATTICE};\n"
             f"particlesFixed {'true' if case['particles']['motion'] == 'fixed' else 'false'};\n"

@@ -3,7 +3,7 @@ fvVectorMatrix UEqn
 (
     fvm::ddt(voidfraction, U)
   + fvm::div(phi, U)
-  - fvm::laplacian(nu*voidfraction, U)
+  - fvm::laplacian(wallDiffusivity(nu*voidfraction, U, Ksl, rhoF, brinkmanWall), U)
   - fvc::div(nu*voidfraction*dev2(T(fvc::grad(U))))
  ==
     Ksl/rhoFd*Us - fvm::Sp(Ksl/rhoFd, U) - voidfraction*Gk

@@ -33,6 +33,7 @@ Per coupling step (CFD dt = couplingInterval * DEM dt):
 #include "ParticleCoupling.H"
 #include "forcingEvents.H"
 #include "seriesOutput.H"
+#include "wallLayer.H"
 
 #include <chrono>
 #include <memory>

@@ -8,6 +8,7 @@ const label couplingInterval = readLabel(props.lookup("couplingInterval"));
 const scalar demDtExpected = readScalar(props.lookup("demTimeStep"));
 const DragLaw dragLaw = dragLawFromName(word(props.lookup("drag")));
 const scalar smoothingLength = readScalar(props.lookup("smoothingLength"));
+const bool brinkmanWall = wallLayerIsBrinkman(word(props.lookup("wallLayer")));
 const scalar epsMin = readScalar(props.lookup("voidFractionMin"));
 const label quadK = readLabel(props.lookup("quadratureLattice"));
 const vector boxLo(props.lookup("boxMin"));

@@ -29,6 +29,7 @@ def _cli(tmp_path, *sets, keep=True):
     (["cfddem.cell_size_cm=2.0"], "cfddem.cell_size_cm"),       # box cannot be split so
     (["contact.restitution=1.5"], "contact.restitution"),
     (["cfddem.drag=stokes"], "cfddem.drag"),                    # schema choice
+    (["cfddem.wall_layer=wallfunction"], "cfddem.wall_layer"),   # schema choice
     (["run.end_time_s=0.00015"], "run.end_time_s"),             # not whole steps
 ])
 def test_bad_input_fails_before_start(tmp_path, sets, key):
