@@ -13,6 +13,8 @@ import subprocess
 import time
 from pathlib import Path
 
+from slugflow.runio import git_revision
+
 SMALL = ("*.csv", "*.md", "*.html", "*.json", "*.png")
 SKIP_NAMES = {"checkpoint.npz"}
 
@@ -51,11 +53,8 @@ def analysis_line(revision: str, dest: Path, repo: Path | None = None) -> str:
     outside dest, which publish replaces) beside the runs' `revision`, and whether the simulators' code
     differs between the two (git diff of SIMULATOR_CODE)."""
     cwd = repo or Path(__file__).parent
-    rev = _git(cwd, "rev-parse", "--short=12", "HEAD").stdout.strip() or "unknown"
-    top = _git(cwd, "rev-parse", "--show-toplevel").stdout.strip()
-    dirty = top and _git(cwd, "status", "--porcelain", "--untracked-files=no", "--", top,
-                         f":(exclude){Path(dest).resolve()}").stdout.strip()
-    here = rev + ("-dirty" if dirty else "")
+    here = git_revision(cwd, exclude=[dest])
+    rev = here.removesuffix("-dirty")
     what = "The analysis (metrics, figures, comparisons, bands, claims, report)"
     if here == revision:
         return f"{what} ran at the same revision.\n"

@@ -98,14 +98,19 @@ def slug_metrics(X, U, W):
     return X.mean(0), U.mean(0), W.mean(0)
 
 
-def git_revision(cwd=None) -> str:
+def git_revision(cwd=None, exclude=()) -> str:
+    """Short revision of the checkout holding cwd (default: this package), with -dirty for uncommitted
+    changes to tracked files outside the paths in exclude (e.g. a folder a command is about to replace)."""
+    cwd = cwd or Path(__file__).parent
+    git = lambda *a: subprocess.run(["git", *a], cwd=cwd, capture_output=True, text=True,
+                                    timeout=10).stdout.strip()
     try:
-        rev = subprocess.run(["git", "rev-parse", "--short=12", "HEAD"], cwd=cwd or Path(__file__).parent,
-                             capture_output=True, text=True, timeout=10).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
-                               cwd=cwd or Path(__file__).parent, capture_output=True, text=True,
-                               timeout=10).stdout.strip()
-        return (rev + ("-dirty" if dirty else "")) if rev else "unknown"
+        rev = git("rev-parse", "--short=12", "HEAD")
+        if not rev:
+            return "unknown"
+        skip = [f":(exclude){Path(p).resolve()}" for p in exclude]
+        dirty = git("status", "--porcelain", "--untracked-files=no", "--", git("rev-parse", "--show-toplevel"), *skip)
+        return rev + ("-dirty" if dirty else "")
     except (OSError, subprocess.SubprocessError):
         return "unknown"
 
