@@ -3,7 +3,7 @@
 A fixed simple-cubic bed fills a channel between two walls (its first layer half a spacing from each
 wall, so the deposited and smoothed void fraction and drag coefficient are uniform across it) and
 a mean pressure gradient G drives the fluid through it at Re << 1 (Ergun's drag, whose inertial
-part is then 1e-4 of its viscous part).  The steady VANS balance is Brinkman's equation
+part is then below 1e-4 of its viscous part).  The steady VANS balance is Brinkman's equation
     eps mu U'' - K U = eps G,     U = 0 at both walls,
 so the superficial velocity is exactly
     U_s = -(eps^2 G / K) (1 - (2 delta / H) tanh(H / (2 delta))),   delta = sqrt(eps mu / K),
