@@ -5,7 +5,7 @@
 // whose wall layer U = U_inf (1 - exp(-y/delta)) has the thickness delta = sqrt(eps nu rho_f / Ksl)
 // (Brinkman 1949): about 0.1 cm under the thesis slugs, the size of a cell.  The cell-centred
 // scheme takes the wall shear as eps nu U_P / y_P, too small unless y_P << delta, so the slug speed
-// converges slowly with the cell (docs/cfddem.md, "Wall layer").
+// converges slowly with the cell (docs/trials/cfddem-wall-layer/README.md).
 //   resolved  the mesh alone (the scheme as it was);
 //   brinkman  the wall face's diffusivity times s / (1 - exp(-s)), s = y_P / delta: the layer's exact
 //             shear for the first cell's U_P.  The factor -> 1 where the cell resolves the layer

@@ -8,8 +8,8 @@ part is then below 1e-4 of its viscous part).  The steady VANS balance is Brinkm
 so the superficial velocity is exactly
     U_s = -(eps^2 G / K) (1 - (2 delta / H) tanh(H / (2 delta))),   delta = sqrt(eps mu / K),
 with K and eps read from the run's own fields.  Here delta = 0.045 cm, and cells of 0.25 and
-0.125 cm (5.6 and 2.8 delta) do not resolve the layer, as in the thesis slugs (docs/cfddem.md,
-"Wall layer").  The layer's model must meet the solution within 1.5 % on both (measured 0.99 % and
+0.125 cm (5.6 and 2.8 delta) do not resolve the layer, as in the thesis slugs
+(docs/trials/cfddem-wall-layer/README.md).  The layer's model must meet the solution within 1.5 % on both (measured 0.99 % and
 0.67 %: the model is exact for a semi-infinite layer; the channel's second wall and the interior
 scheme's second-order error remain), and be at least three times closer than the mesh alone
 (measured 6.5 % and 4.1 %).
