@@ -102,17 +102,16 @@ profiles:
       default_target: false
       dlm:
         # d/h = 4, 8, 12, 16; the repulsion range stays 0.0375 cm (range_h = 1.5 x 0.025 cm / h); A, B, C, D
-        # and F cannot run at d/h = 4 under the thesis's repulsion (second_resolution above): A and F have
-        # d/h = 8, 12, 16, B, C, D d/h = 8, 12 (two levels; d/h 16 would take 3-4 h each). The estimate uses
-        # the finest three. d/h 12 gives A and F an observed order and B, C, D a space band
-        # (docs/convergence.md)
+        # and F cannot run at d/h = 4 under the thesis's repulsion (second_resolution above), so they have
+        # d/h = 8, 12, 16. The estimate uses the finest three (docs/convergence.md). B, C, D at d/h 16 take
+        # 2.2-2.8 h each on 2 threads (4-5 h on one): a sitting of their own (docs/results-next)
         space:
           formal_order: 2
           levels:
             - {name: dlm-res2, cases: [A-duct, E, G]}
             - {name: dlm}
             - {name: dlm-h12, set: {dlm.h_cm: 0.016666666666666666, dlm.collision.range_h: 2.25}}
-            - {name: dlm-h16, set: {dlm.h_cm: 0.0125, dlm.collision.range_h: 3.0}, cases: [A, A-duct, E, F, G]}
+            - {name: dlm-h16, set: {dlm.h_cm: 0.0125, dlm.collision.range_h: 3.0}}
         # dt_max and CFL / 1, / 2, / 4 (Marchuk-Yanenko operator splitting, thesis section 4.6: order 1).
         # F runs at CFL 0.2 already (cases/F.yaml), so the dt / 2 settings would barely change its step:
         # F has dt / 1 and / 4

@@ -169,8 +169,9 @@ SCHEMA = {
         "drag": F("str", default="difelice", choices=("difelice", "beetstra", "ergun"),
                   doc="ergun: packed beds only (verification)"),
         "smoothing_length_cm": F("float", default=0.5, unit="cm", positive=True),
-        # 'brinkman': the wall shear of the bed's unresolved Brinkman layer (cfddem/src/wallLayer.H)
-        "wall_layer": F("str", default="resolved", choices=("resolved", "brinkman")),
+        "wall_layer": F("str", default="brinkman", choices=("resolved", "brinkman"),
+                        doc="brinkman: the wall shear of the bed's unresolved Brinkman layer "
+                            "(cfddem/src/wallLayer.H); resolved: the mesh's own"),
         "young_modulus_softening": F("float", default=1.0, unit="-", positive=True),
     },
 }

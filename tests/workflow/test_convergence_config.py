@@ -65,19 +65,18 @@ def test_budget_levels_plan_every_level_but_the_ones_a_case_cannot_run(tmp_path)
 
 
 @pytest.mark.workflow
-def test_full_levels_plan_d_h_12_for_every_case_and_d_h_16_for_the_configured_ones(tmp_path):
-    """B, C, D get their space band from d/h 8 and 12 (d/h 16 takes hours each): the level's `cases:`
-    keeps them out of dlm-h16 only."""
+def test_full_levels_plan_d_h_12_and_16_for_every_case(tmp_path):
+    """The full profile's space axis: d/h 12 and 16 for all eight cases (B, C, D too since 2026-12-23:
+    they run away at d/h 4, so d/h 16 is their third level)."""
     repo = repo_copy(tmp_path / "repo")
     r = snakemake("-n", "--cores", "1", "convergence", cwd=repo, timeout=300)
     out = r.stdout + r.stderr
     assert r.returncode == 0, out[-2000:]
     for case in ("A", "A-duct", "B", "C", "D", "E", "F", "G"):
         assert f"results/dlm-h12/{case}/slug.csv" in out
-    for case in ("A", "E", "F"):
         assert f"results/dlm-h16/{case}/slug.csv" in out
-    for case in ("B", "C", "D"):
-        assert f"results/dlm-h16/{case}/" not in out
+    for case in ("A", "B", "C", "D", "F"):          # the d/h 4 level only where the repulsion allows it
+        assert f"results/dlm-res2/{case}/" not in out
 
 
 @pytest.mark.workflow
