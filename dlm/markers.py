@@ -275,7 +275,6 @@ class MarkerCoupling:
         self._force = grid.zeros_velocity()
         self.responses = Responses(grid, helmholtz, poisson, self.iterations)
         self.last_iterations, self.last_reduction = 0, 1.0
-        self._placed = None                                # the centres the weights are for
         # R^T R per sphere (6 x 6), from the rigid motions of the 6 unit vectors
         self._gram = np.zeros((self.N, 6, 6))
         for j in range(6):
@@ -284,17 +283,12 @@ class MarkerCoupling:
             self._gram[:, :, j] = self._sums(self._rigid(e))
 
     def place(self, X):
-        """Kernel weights for the markers about the centres X (N, 3); kept while X stays the same
-        (sub-steps 1 and 5 both act at the predicted centres, so a step places them once)."""
-        X = np.asarray(X, dtype=float)
-        if self._placed is not None and np.array_equal(X, self._placed):
-            return
-        self.markers.place(X[self.part])
-        self._placed = X.copy()
+        """Kernel weights for the markers about the centres X (N, 3)."""
+        self.markers.place(np.asarray(X, dtype=float)[self.part])
 
     def apply_memory(self, u, dt, U=None, X_next=None):
-        """u += dt S Lam with the markers about X_next, the predicted centres at which the coupling
-        acts (U, the velocities, is not needed: the memory moves with the markers)."""
+        """u += dt S Lam with the markers about X_next, the centres expected at the coupling
+        (U, the velocities, is not needed: the memory moves with the markers)."""
         if self.M:
             self.place(X_next)
             u += dt * self.markers.spread(self.memory, self._force)

@@ -226,8 +226,7 @@ class Simulation:
                                  body, self._u_next, self._adv_chunks)
         self.u, self._u_next = self._u_next, self.u
         u = self.u
-        X_next = half.X if half is not None else self.X       # the centres of sub-steps 5 and 6
-        self.constraint.apply_memory(u, dt, self.U, X_next)
+        self.constraint.apply_memory(u, dt, self.U, self.X + 0.5 * dt * self.U)
         if half is not None:
             self.constraint.share_with_interior(u, half.X, half.U - self.U, half.W - self.W,
                                                 half.rho_p, self.rho_l, self.free)
