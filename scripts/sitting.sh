@@ -4,9 +4,9 @@
 # Snakemake on the given targets until DEADLINE, then SIGINT (running dlm runs checkpoint and stop),
 # and the completed dlm runs of at least 240 s saved under docs/results-next/REV for the next sitting.
 #   scripts/sitting.sh REV DEADLINE [snakemake arguments and targets ...]
-#   scripts/sitting.sh 88c71f8 21:50 results/dlm-h12/C/slug.csv results/dlm-h12/D/slug.csv
-#   scripts/sitting.sh 88c71f8 '+150 min' --config threads_per_run=2 -- results/dlm-h16/B/slug.csv
-#   scripts/sitting.sh 88c71f8 21:50 --rerun-incomplete --config resume_runs=True -- TARGETS
+#   scripts/sitting.sh e7ec9cf 21:50 results/dlm-h12/C/slug.csv results/dlm-h12/D/slug.csv
+#   scripts/sitting.sh e7ec9cf '+150 min' --config threads_per_run=2 -- results/dlm-h16/B/slug.csv
+#   scripts/sitting.sh e7ec9cf 21:50 --rerun-incomplete --config resume_runs=True -- TARGETS
 #       (within one sitting: runs stopped earlier continue from their checkpoints)
 # DEADLINE is anything `date -d` reads. Run it from the main checkout (its .venv), after `make setup`.
 set -euo pipefail
