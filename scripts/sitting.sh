@@ -18,15 +18,16 @@ end=$(date -d "$deadline" +%s 2>/dev/null) || { echo "[sitting] cannot read the 
 seconds=$(( end - $(date +%s) ))
 (( seconds > 0 )) || { echo "[sitting] the deadline $deadline has passed" >&2; exit 2; }
 commit=$(git rev-parse -q --verify "$rev^{commit}") || { echo "[sitting] no revision $rev" >&2; exit 2; }
+store=$(git rev-parse --short=7 "$commit")        # the carried runs' folder, however REV is spelt
 [[ -d $tree ]] || git worktree add -q --detach "$tree" "$commit" 2>/dev/null
 if [[ $(git -C "$tree" rev-parse HEAD) != "$commit" ]]; then
   echo "[sitting] $tree is not at $rev" >&2; exit 2
 fi
-if [[ -d docs/results-next/$rev ]]; then scripts/carry_runs.sh restore "$tree/results" "$rev"; fi
-echo "[sitting] Snakemake in $tree until $(date -u -d "$deadline" +%H:%M) UTC ($seconds s): $*"
+if [[ -d docs/results-next/$store ]]; then scripts/carry_runs.sh restore "$tree/results" "$store"; fi
+echo "[sitting] Snakemake in $tree until $(date -u -d "@$end" +%H:%M) UTC ($seconds s): $*"
 rc=0
 (cd "$tree" && PYTHONPATH=$tree timeout --signal=INT --kill-after=300 "$seconds" \
   "$main/.venv/bin/snakemake" --cores 2 --keep-going "$@") || rc=$?
-scripts/carry_runs.sh save "$tree/results" "$rev" 240
-echo "[sitting] Snakemake exited $rc (124: stopped at the deadline); commit docs/results-next/$rev"
+scripts/carry_runs.sh save "$tree/results" "$store" 240
+echo "[sitting] Snakemake exited $rc (124: stopped at the deadline); commit docs/results-next/$store"
 exit "$rc"

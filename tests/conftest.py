@@ -11,6 +11,8 @@ import sys
 
 import pytest
 
+EXIT_STATUS = pytest.StashKey[int]()
+
 
 def pytest_sessionfinish(session, exitstatus):
     session.config.stash[EXIT_STATUS] = int(exitstatus)
@@ -19,11 +21,8 @@ def pytest_sessionfinish(session, exitstatus):
 @pytest.hookimpl(trylast=True)
 def pytest_unconfigure(config):
     status = config.stash.get(EXIT_STATUS, None)
-    if status is None or os.environ.get("SLUGFLOW_PYTEST_FINALIZE"):   # the normal exit, if asked
+    if status is None:
         return
     sys.stdout.flush()
     sys.stderr.flush()
     os._exit(status)
-
-
-EXIT_STATUS = pytest.StashKey[int]()

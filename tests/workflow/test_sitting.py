@@ -51,6 +51,9 @@ def test_deadline_stops_snakemake_and_the_completed_run_is_saved(tmp_path):
                                                         "results/dlm/A/slug.csv"]
     stored = repo / "docs/results-next" / rev / "results/dlm/A/run.json"
     assert json.loads(stored.read_text())["status"] == "completed"
+    stored.unlink()                                  # REV spelt otherwise: the same folder
+    p = sitting(repo, tree, "HEAD", "+4 sec", "results/dlm/A/slug.csv")
+    assert p.returncode == 124 and json.loads(stored.read_text())["status"] == "completed", p.stderr
 
 
 def test_bad_arguments_fail_with_one_line_and_run_nothing(tmp_path):
