@@ -8,13 +8,17 @@
 #   scripts/sitting.sh e7ec9cf '+150 min' --config threads_per_run=2 -- results/dlm-h16/B/slug.csv
 #   scripts/sitting.sh e7ec9cf 21:50 --rerun-incomplete --config resume_runs=True -- TARGETS
 #       (within one sitting: runs stopped earlier continue from their checkpoints)
-# DEADLINE is anything `date -d` reads. Run it from the main checkout (its .venv), after `make setup`.
+# DEADLINE is anything `date -d` reads (a bare HH:MM already past is tomorrow's). Run it from the
+# main checkout (its .venv), after `make setup`.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 rev=${1:?revision}; deadline=${2:?deadline, e.g. 21:50 or "+150 min"}; shift 2
 tree=${WORKTREE:-/work/rerun}
 main=$PWD
 end=$(date -d "$deadline" +%s 2>/dev/null) || { echo "[sitting] cannot read the deadline '$deadline'" >&2; exit 2; }
+if [[ $deadline =~ ^[0-9]{1,2}:[0-9]{2}$ ]] && (( end <= $(date +%s) )); then
+  end=$(date -d "tomorrow $deadline" +%s)          # a bare clock time means the next one (past midnight)
+fi
 seconds=$(( end - $(date +%s) ))
 (( seconds > 0 )) || { echo "[sitting] the deadline $deadline has passed" >&2; exit 2; }
 commit=$(git rev-parse -q --verify "$rev^{commit}") || { echo "[sitting] no revision $rev" >&2; exit 2; }

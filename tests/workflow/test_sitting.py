@@ -73,3 +73,15 @@ def test_bad_arguments_fail_with_one_line_and_run_nothing(tmp_path):
     p = sitting(repo, tree, "HEAD", "+1 min")
     assert p.returncode == 2 and p.stderr.strip().count("\n") == 0 and "is not at HEAD" in p.stderr
     assert not (tree / "args.txt").exists() and not (repo / "docs/results-next").exists()
+
+
+def test_a_bare_clock_time_already_past_is_tomorrows(tmp_path):
+    repo, rev = scratch_repo(tmp_path / "repo")
+    (repo / ".venv/bin/snakemake").write_text("#!/usr/bin/env bash\nexit 0\n")   # ends at once
+    now = subprocess.run(["date", "+%s"], capture_output=True, text=True, check=True).stdout
+    past = subprocess.run(["date", "-d", f"@{int(now) - 120}", "+%H:%M"], capture_output=True,
+                          text=True, check=True).stdout.strip()              # two minutes ago
+    p = sitting(repo, tmp_path / "tree", rev, past)
+    assert p.returncode == 0, p.stderr
+    seconds = int(p.stdout.split(" s):")[0].rsplit("(", 1)[1])
+    assert 24 * 3600 - 240 < seconds < 24 * 3600, p.stdout          # the same time, a day later
