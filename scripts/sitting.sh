@@ -15,11 +15,12 @@ cd "$(dirname "$0")/.."
 rev=${1:?revision}; deadline=${2:?deadline, e.g. 21:50 or "+150 min"}; shift 2
 tree=${WORKTREE:-/work/rerun}
 main=$PWD
+now=$(date +%s)
 end=$(date -d "$deadline" +%s 2>/dev/null) || { echo "[sitting] cannot read the deadline '$deadline'" >&2; exit 2; }
-if [[ $deadline =~ ^[0-9]{1,2}:[0-9]{2}$ ]] && (( end <= $(date +%s) )); then
+if [[ $deadline =~ ^[0-9]{1,2}:[0-9]{2}$ ]] && (( end <= now )); then
   end=$(date -d "tomorrow $deadline" +%s)          # a bare clock time means the next one (past midnight)
 fi
-seconds=$(( end - $(date +%s) ))
+seconds=$(( end - now ))
 (( seconds > 0 )) || { echo "[sitting] the deadline $deadline has passed" >&2; exit 2; }
 commit=$(git rev-parse -q --verify "$rev^{commit}") || { echo "[sitting] no revision $rev" >&2; exit 2; }
 store=$(git rev-parse --short=7 "$commit")        # the carried runs' folder, however REV is spelt

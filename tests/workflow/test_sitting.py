@@ -78,9 +78,8 @@ def test_bad_arguments_fail_with_one_line_and_run_nothing(tmp_path):
 def test_a_bare_clock_time_already_past_is_tomorrows(tmp_path):
     repo, rev = scratch_repo(tmp_path / "repo")
     (repo / ".venv/bin/snakemake").write_text("#!/usr/bin/env bash\nexit 0\n")   # ends at once
-    now = subprocess.run(["date", "+%s"], capture_output=True, text=True, check=True).stdout
-    past = subprocess.run(["date", "-d", f"@{int(now) - 120}", "+%H:%M"], capture_output=True,
-                          text=True, check=True).stdout.strip()              # two minutes ago
+    past = subprocess.run(["date", "-d", "-2 min", "+%H:%M"], capture_output=True, text=True, check=True,
+                          env={"PATH": "/usr/bin:/bin"}).stdout.strip()     # the sitting's clock
     p = sitting(repo, tmp_path / "tree", rev, past)
     assert p.returncode == 0, p.stderr
     seconds = int(p.stdout.split(" s):")[0].rsplit("(", 1)[1])
