@@ -114,13 +114,14 @@ profiles:
             - {name: dlm-h16, set: {dlm.h_cm: 0.0125, dlm.collision.range_h: 3.0}}
         # dt_max and CFL / 1, / 2, / 4 (Marchuk-Yanenko operator splitting, thesis section 4.6: order 1).
         # F runs at CFL 0.2 already (cases/F.yaml), so the dt / 2 settings would barely change its step:
-        # F has dt / 1 and / 4
+        # F has dt / 1, / 4 and / 8 (its own step / 1, / 2, / 4)
         time:
           formal_order: 1
           levels:
             - {name: dlm}
             - {name: dlm-dt2, set: {dlm.dt_max_s: 5.0e-4, dlm.cfl: 0.2}, cases: [A, A-duct, B, C, D, E, G]}
             - {name: dlm-dt4, set: {dlm.dt_max_s: 2.5e-4, dlm.cfl: 0.1}}
+            - {name: dlm-dt8, set: {dlm.dt_max_s: 1.25e-4, dlm.cfl: 0.05}, cases: [F]}
       cfddem:
         # cells 0.3, 0.2, 0.14, 0.1 cm at the fixed smoothing length cfddem.smoothing_length_cm (0.5 cm);
         # cells below the particle volume need the cfddem sub-particle-cell change (issue 10, item 1)
