@@ -11,7 +11,7 @@ setup-python:
 figures: setup         ## full profile: every case, every figure, summary + claims tables
 	$(SNAKE) --cores 2
 
-convergence: setup    ## convergence levels of the full profile (about 32 h of simulator time, 16-32 h on 2 cores: make convergence-cost scales the committed runs of 74084d6), then the report with their bands
+convergence: setup    ## convergence levels of the full profile (about 30 h of simulator time, 15-30 h on 2 cores: make convergence-cost scales the committed runs of docs/results), then the report with their bands
 	$(SNAKE) --cores 2 convergence
 	$(SNAKE) --cores 2
 
