@@ -146,10 +146,10 @@ def run(case, out_dir, n_procs=1, overrides=(), case_file=None, quiet=False, inf
         force=False) -> int:
     # validate before anything else: nothing is written on bad input
     check(case, n_procs, inflow)
+    rd = RunDir(out_dir, "cfddem", RUN_FILES, RUN_DIRS, allow_spaces=False, resumable=False)  # path only
     why = build_info.missing_reason()
     if why:
         raise RunError(why)
-    rd = RunDir(out_dir, "cfddem", RUN_FILES, RUN_DIRS, allow_spaces=False, resumable=False)
     rd.open(force=force)
     base = {"simulator": "cfddem", "status": "running", "case": case,
             "git_revision": runio.git_revision(),
