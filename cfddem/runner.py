@@ -146,7 +146,8 @@ def run(case, out_dir, n_procs=1, overrides=(), case_file=None, quiet=False, inf
         force=False) -> int:
     # validate before anything else: nothing is written on bad input
     check(case, n_procs, inflow)
-    rd = RunDir(out_dir, "cfddem", RUN_FILES, RUN_DIRS, allow_spaces=False, resumable=False)  # path only
+    # the run directory checks its path (no spaces, not a file) here and writes nothing until open()
+    rd = RunDir(out_dir, "cfddem", RUN_FILES, RUN_DIRS, allow_spaces=False, resumable=False)
     why = build_info.missing_reason()
     if why:
         raise RunError(why)
