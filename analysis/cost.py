@@ -1,7 +1,8 @@
 """Wall-time estimate of the convergence levels from the production runs' run.json (ms/step, steps), and
 the committed walls of the default target's runs (make figures).
 
-Per level with `set` (config convergence), scaled from the production run of the same case:
+Per level with `set` (and `case_set`; config convergence), scaled from the production run of the same
+case, laid over the case file's grid and time step as they read now (case_file_steps):
   dlm   cells x (h0/h)^3 per step (the FFT solves and the advection are linear in the cells up to the
         log of the FFT), steps x the time-step ratio: h0/h on the CFL-limited steps (run.json
         dt_s.steps_limited_by), max(dt_max0/dt_max, cfl0/cfl) for a time level.
@@ -68,7 +69,20 @@ def level_seconds(info: dict, sets: dict) -> float:
     return steps * info["ms_per_step"] * 1e-3 * r_h ** 3
 
 
-def estimate(config: dict, profile: str, runs_dir) -> list[dict]:
+STEP_KEYS = ("h_cm", "cfl", "dt_max_s")
+
+
+def case_file_steps(case_name, prof: dict, cases_dir="cases") -> dict:
+    """dlm's grid and time-step keys of a case file as it reads now, the profile's `set` applied (dotted
+    keys): laid under a level's own keys, they scale a committed run made before the case file changed."""
+    from slugflow.case import load_case
+    d = load_case(Path(cases_dir) / f"{case_name}.yaml")["dlm"]
+    steps = {f"dlm.{k}": d[k] for k in STEP_KEYS}
+    steps.update({k: v for k, v in (prof.get("set") or {}).items() if k in steps})
+    return steps
+
+
+def estimate(config: dict, profile: str, runs_dir, cases_dir="cases") -> list[dict]:
     """One row per level run: simulator, level, case, estimated seconds."""
     prof = config["profiles"][profile]
     conv = prof.get("convergence") or {}
@@ -87,7 +101,8 @@ def estimate(config: dict, profile: str, runs_dir) -> list[dict]:
                         continue
                     info = json.loads(p.read_text())
                     try:
-                        s = level_seconds(info, lv["set"])
+                        base = case_file_steps(case, prof, cases_dir) if sim == "dlm" else {}
+                        s = level_seconds(info, {**base, **lv["set"], **(lv.get("case_set") or {}).get(case, {})})
                     except Exception as exc:      # e.g. a mesh cfddem cannot make yet
                         s, note = math.nan, f"{type(exc).__name__}: {exc}"
                     else:

@@ -24,15 +24,13 @@ notes:
     Run length: Fig. 5.1 shows "$t = 0.541$ sec." and "$t = 0.811$ sec."; we run to 0.9 s and take the
     snapshots at 0, 0.541 and 0.811 s.
   - >-
-    Time step: the thesis writes "Let Δt be the time step" and gives no value; dlm uses its defaults
-    dt_max = 1e-3 s and CFL 0.4. Measured with the former scheme (dlm.time_scheme: thesis,
-    multiplier_memory_frame: grid; docs/results): halving both lowers the steady slug speed from 19.97 to 19.18 cm/s (4 %); the
-    splitting is first order in dt, and the value extrapolated to dt -> 0 is 18.4 cm/s. For
-    time-accurate numbers set dlm.dt_max_s smaller (cost grows as 1/dt). With the grid scheme of a7dcbc8 (incremental projection, body-frame multipliers) the
-    change was 18.755 -> 18.457 cm/s (1.6 %, runs to 0.6 s); with today's default (surface markers, 2
-    coupling iterations, rotational projection; docs/scheme.md, section 11) docs/results (74084d6)
-    gives 17.614 / 17.801 / 17.943 cm/s at dt_max and CFL / 1, 2, 4 (+1.06 %, then +0.80 %; observed
-    order 0.41, extrapolated 18.38 cm/s, time band 5.5 %); the steady window still drifts 3.9 %.
+    Time step: the thesis writes "Let Δt be the time step" and gives no value. dlm runs A at CFL 0.2
+    (dlm.cfl below; dt_max the default 1e-3 s), as B, C, D and F. With the default CFL 0.4 A's steady
+    slug speed changed by +1.06 % when dt_max and CFL were halved (17.614 -> 17.801 cm/s, docs/results at
+    e7ec9cf), beyond the 1 % of issue 9, and by +0.80 % from CFL 0.2 to 0.1 (17.801 -> 17.943; observed
+    order 0.41): the thesis repulsion between close spheres sets A's late slug, and it is what the step
+    resolves (docs/scheme.md, section 12). CFL 0.2 takes twice the steps of 0.4. With the former
+    scheme (dlm.time_scheme: thesis, multiplier_memory_frame: grid) halving both changed it by 4 %.
 domain:
   size_cm: [1.8, 0.8, 3.6]
   boundaries: [wall, periodic, periodic]
@@ -50,6 +48,8 @@ particles:
     counts: [3, 3, 8]
     spacing_cm: [0.28, 0.26666666666666666, 0.28]
     first_center_cm: [0.14, 0.13333333333333333, 0.58]
+dlm:
+  cfl: 0.2              # time change of the steady speed below 1 % (notes: Time step)
 run:
   end_time_s: 0.9
   output_interval_s: 0.005

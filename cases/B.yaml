@@ -29,6 +29,13 @@ notes:
   - >-
     Run length: Fig. 5.4 shows "$t = 0.30705$ sec." and the x velocity rises "at $t = 0.183$ sec."; we
     run to 0.8 s, like the other 1 P cases.
+  - >-
+    Time step: the thesis writes "Let Δt be the time step" and gives no value. dlm runs B at CFL 0.2
+    (dlm.cfl below; dt_max the default 1e-3 s), as A and F: with the default CFL 0.4 its steady slug
+    speed changed by +2.56 % when dt_max and CFL were halved (39.112 -> 40.115 cm/s, docs/results at
+    e7ec9cf) and by +0.78 % from CFL 0.2 to 0.1 (40.115 -> 40.427); the thesis repulsion between close
+    spheres is what the step resolves (docs/scheme.md, section 12). CFL 0.2 takes twice the steps of
+    0.4.
 domain:
   size_cm: [1.8, 0.8, 3.6]
   boundaries: [wall, periodic, periodic]
@@ -46,6 +53,8 @@ particles:
     counts: [4, 3, 6]
     spacing_cm: [0.24, 0.26666666666666666, 0.24]
     first_center_cm: [0.125, 0.13333333333333333, 0.96]
+dlm:
+  cfl: 0.2              # time change of the steady speed below 1 % (notes: Time step)
 run:
   end_time_s: 0.8
   output_interval_s: 0.005

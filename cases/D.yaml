@@ -33,7 +33,14 @@ notes:
   - >-
     Run length: no snapshot time is printed for case D, only that "the velocity of the slug decreases
     quickly in the z-direction as the pressure gradient is reduced suddenly"; we run to 0.6 s (about 0.2
-    s after the switch; at G = 400 the CFL time step is about 6e-5 s at h = R/4).
+    s after the switch; at G = 400 the CFL time step is about 6e-5 s at CFL 0.4 and h = R/4).
+  - >-
+    Time step: the thesis writes "Let Δt be the time step" and gives no value. dlm runs D at CFL 0.2
+    (dlm.cfl below; dt_max the default 1e-3 s), as A and F: with the default CFL 0.4 its steady slug
+    speed changed by +1.50 % when dt_max and CFL were halved (56.213 -> 57.057 cm/s before the event,
+    docs/results at e7ec9cf; +2.08 % after it) and by +0.81 % from CFL 0.2 to 0.1 (+0.97 % after it);
+    the thesis repulsion between close spheres is what the step resolves (docs/scheme.md, section 12).
+    CFL 0.2 takes twice the steps of 0.4.
 domain:
   size_cm: [1.8, 0.8, 3.6]
   boundaries: [wall, periodic, periodic]
@@ -51,6 +58,8 @@ particles:
     counts: [3, 3, 8]
     spacing_cm: [0.28, 0.26666666666666666, 0.28]
     first_center_cm: [0.14, 0.13333333333333333, 0.58]
+dlm:
+  cfl: 0.2              # time change of the steady speed below 1 % (notes: Time step)
 run:
   end_time_s: 0.6
   output_interval_s: 0.005

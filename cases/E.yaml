@@ -24,7 +24,7 @@ notes:
     Run length: "at $t = 0.6$ sec, the flow becomes nearly steady"; we run to 1.0 s.
   - >-
     Time step: the thesis writes "Let Δt be the time step" and gives no value; dlm uses its defaults
-    dt_max = 1e-3 s and CFL 0.4. Measured with the former scheme (dlm.time_scheme: thesis,
+    dt_max = 1e-3 s and CFL 0.4. Measured at h = 0.025 cm with the former scheme (dlm.time_scheme: thesis,
     multiplier_memory_frame: grid; docs/results): halving both lowers the steady slug speed from 4.995 to 4.501 cm/s (10 %); the
     splitting is first order in dt (three levels, 4.995 / 4.501 / 4.252 cm/s at dt_max = 1e-3 / 5e-4 /
     2.5e-4 s: observed order 0.99), and the value extrapolated to dt -> 0 is 4.00 cm/s. For
@@ -33,6 +33,12 @@ notes:
     iterations, rotational projection; docs/scheme.md, section 11) docs/results (74084d6) gives 3.952 /
     3.960 / 3.964 cm/s at dt_max and CFL / 1, 2, 4 (+0.21 %, then +0.09 %; observed order 1.28,
     extrapolated 3.967 cm/s, time band 0.47 %).
+  - >-
+    Grid: the thesis discretizes the domain with a triangulation "where h is the mesh size" and gives no
+    value. dlm runs E at h = R/5 = 0.02 cm (dlm.h_cm below; 90 x 40 x 180 cells), not the R/4 of the
+    other cases, with the repulsion range kept at 0.0375 cm (range_h 1.875): on d/h 10, 12, 16 the
+    Richardson band in space of its steady slug speed is 2.41 %, against 3.7 % at d/h 8 (issue 9 asks
+    for 3 %; docs/scheme.md, section 12). It costs 2.0x the run time of d/h 8.
 domain:
   size_cm: [1.8, 0.8, 3.6]
   boundaries: [wall, periodic, periodic]
@@ -50,6 +56,10 @@ particles:
     counts: [3, 3, 8]
     spacing_cm: [0.28, 0.26666666666666666, 0.28]
     first_center_cm: [0.14, 0.13333333333333333, 0.58]
+dlm:
+  h_cm: 0.02            # space band below 3 % (notes: Grid)
+  collision:
+    range_h: 1.875      # 1.875 x 0.02 = 0.0375 cm, the range of the other cases
 run:
   end_time_s: 1.0
   output_interval_s: 0.005

@@ -28,10 +28,16 @@ notes:
     we run to 1.0 s.
   - >-
     Time step: the thesis writes "Let Δt be the time step" and gives no value; dlm uses its defaults
-    dt_max = 1e-3 s and CFL 0.4. Measured with the former scheme (dlm.time_scheme: thesis,
+    dt_max = 1e-3 s and CFL 0.4. Measured at h = 0.025 cm with the former scheme (dlm.time_scheme: thesis,
     multiplier_memory_frame: grid; docs/results): halving both lowers the steady slug speed from 5.44 to 4.75 cm/s (13 %); the
     splitting is first order in dt, and the value extrapolated to dt -> 0 is 4.07 cm/s. For
     time-accurate numbers set dlm.dt_max_s smaller (cost grows as 1/dt). Not yet remeasured with today's default scheme (docs/scheme.md).
+  - >-
+    Grid: the thesis discretizes the domain with a triangulation "where h is the mesh size" and gives no
+    value. dlm runs G at h = R/5 = 0.02 cm (dlm.h_cm below; 90 x 40 x 180 cells), not the R/4 of the
+    other cases, with the repulsion range kept at 0.0375 cm (range_h 1.875): on d/h 10, 12, 16 the
+    Richardson band in space of its steady slug speed is 2.35 %, against 3.6 % at d/h 8 (issue 9 asks
+    for 3 %; docs/scheme.md, section 12). It costs 2.0x the run time of d/h 8.
 domain:
   size_cm: [1.8, 0.8, 3.6]
   boundaries: [wall, periodic, periodic]
@@ -49,6 +55,10 @@ particles:
     counts: [3, 3, 8]
     spacing_cm: [0.28, 0.26666666666666666, 0.28]
     first_center_cm: [0.14, 0.13333333333333333, 0.58]
+dlm:
+  h_cm: 0.02            # space band below 3 % (notes: Grid)
+  collision:
+    range_h: 1.875      # 1.875 x 0.02 = 0.0375 cm, the range of the other cases
 run:
   end_time_s: 1.0
   output_interval_s: 0.005

@@ -27,11 +27,12 @@ walls_comparison: {plane: A, duct: A-duct}
 # resolution profiles: 'set' entries become `--set key=value` overrides of every case
 profiles:
   full:
-    description: production runs, h = R/4 = 0.025 cm, each case's own end time
+    description: production runs at each case file's grid and step (h = R/4 = 0.025 cm; E, G R/5) and end time
     results: results
     rescale_events: false
-    set:
-      dlm.h_cm: 0.025
+    # none: the case files set dlm's grid (E, G h = 0.02 cm, the others the default 0.025) and CFL
+    # number (A, B, C, D, F 0.2, the others the default 0.4): docs/scheme.md, section 12
+    set: {}
     # second resolution of each simulator, for Richardson-type bands on the steady slug speed
     # (runs into <results>/<sim>-res2/<case>/; `set` is applied after the profile's own `set`).
     # order: the *assumed* order of the error in the grid spacing (two levels cannot observe it):
@@ -84,6 +85,9 @@ profiles:
       set:
         dlm.h_cm: 0.05
         dlm.collision.model: hertz
+        # CFL 0.4 with the Hertz law (case A with it: -0.57 % from CFL 0.4 to 0.2, docs/scheme.md section 9);
+        # cases/A.yaml's 0.2 is for the thesis repulsion
+        dlm.cfl: 0.4
         run.end_time_s: 1.0
         run.output_interval_s: 0.01
         run.field_output_interval_s: 1.0
@@ -101,27 +105,32 @@ profiles:
     convergence:
       default_target: false
       dlm:
-        # d/h = 4, 8, 12, 16; the repulsion range stays 0.0375 cm (range_h = 1.5 x 0.025 cm / h); A, B, C, D
-        # and F cannot run at d/h = 4 under the thesis's repulsion (second_resolution above), so they have
-        # d/h = 8, 12, 16. The estimate uses the finest three (docs/convergence.md). B, C, D at d/h 16 take
-        # 2.2-2.8 h each on 2 threads (4-5 h on one): a sitting of their own (docs/results-next)
+        # d/h = 4, 8 (E, G 10), 12, 16; the repulsion range stays 0.0375 cm (range_h = 0.0375 cm / h); A, B,
+        # C, D and F cannot run at d/h = 4 under the thesis's repulsion (second_resolution above), so they
+        # have d/h = 8, 12, 16. The estimate uses the finest three (docs/convergence.md). A, B, C, D hold
+        # their production step on the finer grids (case_set: CFL x h = 0.2 x 0.025 cm, so that the levels
+        # differ in h alone; their steps are CFL-limited); F, whose spheres ran away at CFL 0.4 on d/h 8,
+        # and the cases at CFL 0.4 keep their CFL number. B, C, D at d/h 16 take 2.4-2.7 h each on 2
+        # threads: a sitting of their own (docs/results-next)
         space:
           formal_order: 2
           levels:
             - {name: dlm-res2, cases: [A-duct, E, G]}
             - {name: dlm}
-            - {name: dlm-h12, set: {dlm.h_cm: 0.016666666666666666, dlm.collision.range_h: 2.25}}
-            - {name: dlm-h16, set: {dlm.h_cm: 0.0125, dlm.collision.range_h: 3.0}}
+            - {name: dlm-h12, set: {dlm.h_cm: 0.016666666666666666, dlm.collision.range_h: 2.25},
+               case_set: {A: {dlm.cfl: 0.3}, B: {dlm.cfl: 0.3}, C: {dlm.cfl: 0.3}, D: {dlm.cfl: 0.3}}}
+            - {name: dlm-h16, set: {dlm.h_cm: 0.0125, dlm.collision.range_h: 3.0},
+               case_set: {A: {dlm.cfl: 0.4}, B: {dlm.cfl: 0.4}, C: {dlm.cfl: 0.4}, D: {dlm.cfl: 0.4}}}
         # dt_max and CFL / 1, / 2, / 4 (Marchuk-Yanenko operator splitting, thesis section 4.6: order 1).
-        # F runs at CFL 0.2 already (cases/F.yaml), so the dt / 2 settings would barely change its step:
-        # F has dt / 1, / 4 and / 8 (its own step / 1, / 2, / 4)
+        # A, B, C, D and F run at CFL 0.2 already (their case files), so the dt / 2 settings would barely
+        # change their step: they have dt / 1, / 4 and / 8 (their own step / 1, / 2, / 4)
         time:
           formal_order: 1
           levels:
             - {name: dlm}
-            - {name: dlm-dt2, set: {dlm.dt_max_s: 5.0e-4, dlm.cfl: 0.2}, cases: [A, A-duct, B, C, D, E, G]}
+            - {name: dlm-dt2, set: {dlm.dt_max_s: 5.0e-4, dlm.cfl: 0.2}, cases: [A-duct, E, G]}
             - {name: dlm-dt4, set: {dlm.dt_max_s: 2.5e-4, dlm.cfl: 0.1}}
-            - {name: dlm-dt8, set: {dlm.dt_max_s: 1.25e-4, dlm.cfl: 0.05}, cases: [F]}
+            - {name: dlm-dt8, set: {dlm.dt_max_s: 1.25e-4, dlm.cfl: 0.05}, cases: [A, B, C, D, F]}
       cfddem:
         # cells 0.3, 0.2, 0.14, 0.1 cm at the fixed smoothing length cfddem.smoothing_length_cm (0.5 cm);
         # cells below the particle volume need the cfddem sub-particle-cell change (issue 10, item 1)
@@ -187,6 +196,7 @@ profiles:
       set:
         dlm.h_cm: 0.05
         dlm.collision.model: hertz
+        dlm.cfl: 0.4
         run.end_time_s: 0.03
         run.output_interval_s: 0.005
         run.field_output_interval_s: 0.03

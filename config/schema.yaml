@@ -206,6 +206,11 @@ $defs:
               $ref: "#/$defs/set"
               minProperties: 1
               description: the level's overrides (after the profile's); without, another rule makes the run
+            case_set:
+              type: object
+              description: per case, keys added to the level's `set` (e.g. the CFL number that holds a case's
+                time step on a finer grid)
+              additionalProperties: {$ref: "#/$defs/set"}
             cases:
               type: array
               minItems: 1

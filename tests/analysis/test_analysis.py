@@ -174,7 +174,11 @@ def test_profiles_translate_into_valid_overrides():
     smoke, full = cfg["profiles"]["smoke"], cfg["profiles"]["full"]
     for name in cfg["cases"]:
         path = ROOT / "cases" / f"{name}.yaml"
-        assert profiles.case_overrides(path, full) == ["dlm.h_cm=0.025"]
+        # the full profile runs each case file as it is: its grid (E, G h = 0.02 cm) and step are the file's
+        assert profiles.case_overrides(path, full) == []
+        prod = load_case(path)
+        assert prod["dlm"]["h_cm"] == (0.02 if name in ("E", "G") else 0.025)
+        assert prod["dlm"]["collision"]["range_h"] * prod["dlm"]["h_cm"] == pytest.approx(0.0375)
         c = load_case(path, profiles.case_overrides(path, smoke))
         assert c["dlm"]["h_cm"] == 0.05 and c["run"]["end_time_s"] == 0.03
         # the thesis's force range in cm is kept: 1.5 h(full) = 0.75 h(smoke)

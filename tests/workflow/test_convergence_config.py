@@ -27,6 +27,12 @@ def _with_levels(repo, levels):
     ([{"name": "dlm-res2"}, {"name": "dlm"}, {"name": "dlm-h8", "set": {"dlm.h_cm": 0.025}, "cases": ["B"]}],
      "space", "not a case of this axis"),
     ([{"name": "dlm-res2"}, {"name": "dlm", "cases": ["A"]}], "space", "the production run belongs to every case"),
+    # per-case keys: only for the level's own cases, and only on a level that runs (has `set`)
+    ([{"name": "dlm-res2"}, {"name": "dlm"},
+      {"name": "dlm-h8", "set": {"dlm.h_cm": 0.025}, "case_set": {"B": {"dlm.cfl": 0.3}}}],
+     "space", "not a case of this level"),
+    ([{"name": "dlm-res2", "case_set": {"A": {"dlm.cfl": 0.3}}}, {"name": "dlm"}], "space",
+     "belongs to a level with `set`"),
 ])
 def test_bad_levels_are_refused(tmp_path, levels, axis, message):
     repo = repo_copy(tmp_path / "repo")
@@ -58,18 +64,21 @@ def test_budget_levels_plan_every_level_but_the_ones_a_case_cannot_run(tmp_path)
     for d in ("cfddem-c014", "cfddem-c010", "cfddem-dt2", "cfddem-ci40", "cfddem-beetstra", "dlm-dt4", "dlm-h16"):
         assert f"results/{d}/E/slug.csv" in out
     assert "results/bands.csv" in out
-    # A has no d/h = 4 (it runs away there); G no Beetstra run at the production step; B, C, D no dt / 4
+    # A has no d/h = 4 (it runs away there); G no Beetstra run at the production step; B, C, D no dt / 8
+    # and no d/h 16
     assert "results/dlm-h16/A/slug.csv" in out and "results/dlm-res2/A/" not in out
-    assert "results/cfddem-beetstra/G/" not in out and "results/dlm-dt4/B/" not in out
+    assert "results/cfddem-beetstra/G/" not in out and "results/dlm-dt8/B/" not in out
+    assert "results/dlm-dt8/A/slug.csv" in out and "results/dlm-h16/B/" not in out
     assert "results/cfddem-beetstra-dt2/G/slug.csv" in out     # G's Beetstra run at half the CFD step
 
 
 @pytest.mark.workflow
 def test_full_levels_plan_d_h_12_and_16_for_every_case(tmp_path):
-    """The full profile's space axis: d/h 12 and 16 for all eight cases (B, C, D too since 2026-12-23:
-    they run away at d/h 4, so d/h 16 is their third level)."""
+    """The full profile's levels: d/h 12 and 16 for all eight cases (B, C, D too since 2026-12-23:
+    they run away at d/h 4, so d/h 16 is their third level), at the production step where the case
+    holds it (case_set), and three time levels for each case."""
     repo = repo_copy(tmp_path / "repo")
-    r = snakemake("-n", "--cores", "1", "convergence", cwd=repo, timeout=300)
+    r = snakemake("-n", "-p", "--cores", "1", "convergence", cwd=repo, timeout=300)
     out = r.stdout + r.stderr
     assert r.returncode == 0, out[-2000:]
     for case in ("A", "A-duct", "B", "C", "D", "E", "F", "G"):
@@ -77,6 +86,18 @@ def test_full_levels_plan_d_h_12_and_16_for_every_case(tmp_path):
         assert f"results/dlm-h16/{case}/slug.csv" in out
     for case in ("A", "B", "C", "D", "F"):          # the d/h 4 level only where the repulsion allows it
         assert f"results/dlm-res2/{case}/" not in out
+    commands = {line.split("--out ")[1].split()[0]: line for line in out.splitlines() if " run cases/" in line}
+    # A, B, C, D hold their production step (CFL 0.2 at d/h 8) on the finer grids: CFL x h fixed
+    for case in ("A", "B", "C", "D"):
+        assert "--set dlm.cfl=0.3" in commands[f"results/dlm-h12/{case}"]
+        assert "--set dlm.cfl=0.4" in commands[f"results/dlm-h16/{case}"]
+    for case in ("A-duct", "E", "F", "G"):          # they keep their CFL number
+        assert "dlm.cfl" not in commands[f"results/dlm-h16/{case}"]
+    # time: the cases at CFL 0.2 have their own step / 1, 2, 4; the others the default's
+    for case in ("A", "B", "C", "D", "F"):
+        assert f"results/dlm-dt8/{case}/slug.csv" in out and f"results/dlm-dt2/{case}/" not in out
+    for case in ("A-duct", "E", "G"):
+        assert f"results/dlm-dt2/{case}/slug.csv" in out and f"results/dlm-dt8/{case}/" not in out
 
 
 @pytest.mark.workflow

@@ -27,6 +27,7 @@ def _other_rule_dirs(sim, case):
 
 RESERVED_DIRS = {"dlm", "cfddem", "dlm-res2", "cfddem-res2", "dlm-hertz", "dlm-hertz-res2"}
 LEVEL_SETS = {}      # run directory name -> its `set`
+LEVEL_CASE_SETS = {}  # run directory name -> case -> keys added to its `set` (`case_set`)
 CONV_AXES = {}       # sim -> axis -> {"formal_order", "cases", "levels"[, "level_cases"]}
 for _sim in CONV_SIMS:
     for _axis, _a in CONV[_sim].items():
@@ -49,9 +50,16 @@ for _sim in CONV_SIMS:
                 if _n in RESERVED_DIRS or not _n.startswith(f"{_sim}-"):
                     _conv_error(f"{_sim}.{_axis}.levels", _n, f"a level with `set` needs a name '{_sim}-<suffix>' "
                                 f"other than {', '.join(sorted(RESERVED_DIRS))}")
-                if LEVEL_SETS.get(_n, _lv["set"]) != _lv["set"]:
-                    _conv_error(f"{_sim}.{_axis}.levels", _n, "defined twice with different `set`")
+                _cs = _lv.get("case_set") or {}
+                for _c in _cs:
+                    if _c not in _lcases:
+                        _conv_error(f"{_sim}.{_axis}.levels.{_n}.case_set", _c, f"not a case of this level ({', '.join(_lcases)})")
+                if (LEVEL_SETS.get(_n, _lv["set"]), LEVEL_CASE_SETS.get(_n, _cs)) != (_lv["set"], _cs):
+                    _conv_error(f"{_sim}.{_axis}.levels", _n, "defined twice with different `set` or `case_set`")
                 LEVEL_SETS[_n] = _lv["set"]
+                LEVEL_CASE_SETS[_n] = _cs
+            elif "case_set" in _lv:
+                _conv_error(f"{_sim}.{_axis}.levels.{_n}.case_set", _lv["case_set"], "belongs to a level with `set`")
             else:
                 for _c in _lcases:
                     if _n not in _other_rule_dirs(_sim, _c):
@@ -164,7 +172,8 @@ def level_threads_flag(name):
 
 def level_command(name, case):
     sim = level_sim(name)
-    extra = " ".join(f"--set {shlex.quote(o)}" for o in case_overrides(f"cases/{case}.yaml", {"set": LEVEL_SETS[name]}))
+    keys = dict(LEVEL_SETS[name], **LEVEL_CASE_SETS[name].get(case, {}))
+    extra = " ".join(f"--set {shlex.quote(o)}" for o in case_overrides(f"cases/{case}.yaml", {"set": keys}))
     outdir = shlex.quote(f"{RES}/{name}/{case}")
     if sim == "dlm":
         return f"{DLM} run cases/{case}.yaml --out {outdir} {set_args(case)} {extra} {resume_arg(f'{RES}/{name}/{case}')}"
