@@ -16,6 +16,8 @@ import json
 import math
 from pathlib import Path
 
+from .profiles import keys_of
+
 
 # elapsed time / summed run walls of a sitting on 2 cores, one thread per run, analysis included: 166 runs
 # (6552 s of walls) in 59 min on 2026-12-22 (docs/results-next/README.md)
@@ -102,7 +104,7 @@ def estimate(config: dict, profile: str, runs_dir, cases_dir="cases") -> list[di
                     info = json.loads(p.read_text())
                     try:
                         base = case_file_steps(case, prof, cases_dir) if sim == "dlm" else {}
-                        s = level_seconds(info, {**base, **lv["set"], **(lv.get("case_set") or {}).get(case, {})})
+                        s = level_seconds(info, {**base, **keys_of(lv, case)})
                     except Exception as exc:      # e.g. a mesh cfddem cannot make yet
                         s, note = math.nan, f"{type(exc).__name__}: {exc}"
                     else:

@@ -15,6 +15,11 @@ def _fmt(value) -> str:
     return yaml.safe_dump(value, default_flow_style=True, width=10 ** 6).strip().removesuffix("...").strip()
 
 
+def keys_of(block: dict, case: str) -> dict:
+    """A config block's keys for one case: its `set`, then its `case_set[case]` (convergence levels)."""
+    return dict(block.get("set") or {}, **(block.get("case_set") or {}).get(case, {}))
+
+
 def case_overrides(case_path, profile: dict) -> list[str]:
     sets = dict(profile.get("set") or {})
     out = [f"{k}={_fmt(v)}" for k, v in sets.items()]

@@ -4,6 +4,7 @@ import json
 import os
 
 from analysis.levels import MODEL        # the model-form axis: alternatives, not refinements
+from analysis.profiles import keys_of
 
 CONV = PROF.get("convergence") or {}
 CONV_DEFAULT = bool(CONV.get("default_target", False))
@@ -172,7 +173,7 @@ def level_threads_flag(name):
 
 def level_command(name, case):
     sim = level_sim(name)
-    keys = dict(LEVEL_SETS[name], **LEVEL_CASE_SETS[name].get(case, {}))
+    keys = keys_of({"set": LEVEL_SETS[name], "case_set": LEVEL_CASE_SETS[name]}, case)
     extra = " ".join(f"--set {shlex.quote(o)}" for o in case_overrides(f"cases/{case}.yaml", {"set": keys}))
     outdir = shlex.quote(f"{RES}/{name}/{case}")
     if sim == "dlm":
